@@ -27,7 +27,7 @@ def direct(mech, poses, q0):
     model, data = mech.model, mech.model.createData()
     lp = mech.loops[0]
     rows = mech._task_rows
-    act = mech._act_v
+    act = mech.actuator_dofs
     out_q = np.empty((len(poses), model.nq))
     out_j = np.empty((len(poses), len(rows), len(act)))
     q = q0.copy()

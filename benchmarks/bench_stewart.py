@@ -51,7 +51,7 @@ class Direct:
         if any(lp.type != "point" for lp in mech.loops) or len(mech.task) != 6:
             raise ValueError("Direct handles point loops and a 6-D task only")
         self.ee = mech.ee_fid
-        self.act_v = np.array(mech._act_v)
+        self.act_v = np.array(mech.actuator_dofs)
         self.nv = mech.nv
 
     def loop_jacobian(self, q: np.ndarray) -> np.ndarray:

@@ -132,7 +132,7 @@ def test_spatial_floating_platform_full_task():
     q = q_path[100]
     jac = mech.ee_jacobian(q)
     g = mech.null_space(q)
-    j_arm = jac @ g @ np.linalg.pinv(g[mech._act_v])  # twist per actuator rate
+    j_arm = jac @ g @ np.linalg.pinv(g[mech.actuator_dofs])  # twist per actuator rate
     np.testing.assert_allclose(mech.actuation_matrix(q), np.linalg.inv(j_arm).T, atol=1e-8)
 
 

@@ -426,6 +426,23 @@ class Mechanism:
         return len(self.actuated)
 
     @property
+    def actuator_joints(self) -> tuple[int, ...]:
+        """Pinocchio joint ids of the actuated joints, in the order of ``actuated``."""
+        return tuple(self._act_jid)
+
+    @property
+    def actuator_dofs(self) -> np.ndarray:
+        """Indices in the velocity vector v of the actuated joints (order of ``actuated``);
+        a read-only array."""
+        out = self._act_v.view()
+        out.flags.writeable = False
+        return out
+
+    def require_end_effector(self) -> None:
+        """Raise :class:`InputError` when the mechanism has no end-effector (no task)."""
+        self._need_ee()
+
+    @property
     def wrench_components(self) -> tuple[str, ...]:
         """The names of j's rows: ``fx fy fz mx my mz`` picked by the task."""
         return tuple(_WRENCH[_TASK_ROW[t]] for t in self.task)

@@ -132,7 +132,7 @@ def legs(mech: Mechanism) -> list[Leg]:
             body, legs sharing joints, an actuator outside every leg).
     """
     model = mech.model
-    mech._need_ee()
+    mech.require_end_effector()
     ee_joint = model.frames[mech.ee_fid].parentJoint
     out = [Leg([j for j in model.supports[ee_joint] if j > 0])]
     for lp in mech.loops:
@@ -158,7 +158,7 @@ def legs(mech: Mechanism) -> list[Leg]:
                     "legs are not separate serial chains"
                 )
             seen[j] = k
-    for a, jid in zip(mech.actuated, mech._act_jid):
+    for a, jid in zip(mech.actuated, mech.actuator_joints):
         if jid not in seen:
             raise InputError(f"screw check: actuated joint '{a}' is on no leg to the end-effector")
     return out
@@ -214,7 +214,7 @@ def reciprocal_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
         owner += [-1] * loop_t.shape[1]
         twists = np.hstack(cols)[rows]  # (m, k) in the task space
         owner_arr = np.array(owner)
-        for a_idx, (aname, ajid) in enumerate(zip(mech.actuated, mech._act_jid)):
+        for a_idx, (aname, ajid) in enumerate(zip(mech.actuated, mech.actuator_joints)):
             if ajid not in leg.joints:
                 continue
             k_self = int(np.flatnonzero(owner_arr == ajid)[0])

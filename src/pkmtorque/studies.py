@@ -579,7 +579,7 @@ def run_path(
     """
     from .mechanism import singularity_error
 
-    mech._need_ee()
+    mech.require_end_effector()
     methods = check_methods(methods)
     p = _as_path(mech, path)
     w = _wrench(mech, wrench, len(p))

@@ -987,7 +987,7 @@ class Scene:
         self._overlay: dict[str, Any] | None = None
         self._has_wrench = False
         self._wrench_scale = 0.0
-        self._units = [_unit(self.model.joints[j].shortname()) for j in mech._act_jid]
+        self._units = [_unit(self.model.joints[j].shortname()) for j in mech.actuator_joints]
         self._style()
 
     # ---------------------------------------------------------------- kinematics
@@ -1206,9 +1206,9 @@ class Scene:
                 node.set_object(mg.Cylinder(float(np.linalg.norm(p)), r_link), link_mat)
                 node.set_transform(_homog(_align_y(p), p / 2))
         # joints
-        act = {jid: k for k, jid in enumerate(mech._act_jid)}
+        act = {jid: k for k, jid in enumerate(mech.actuator_joints)}
         joint_mat = mg.MeshPhongMaterial(color=_hex(_C_JOINT))
-        self._act_paths = [""] * len(mech._act_jid)
+        self._act_paths = [""] * len(mech.actuator_joints)
         for jid in range(1, model.njoints):
             if jid in act:
                 path = f"{nodes[jid]}/actuator"
