@@ -13,7 +13,8 @@ import pkmtorque as pk
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "urdf"
 DATA = Path(__file__).resolve().parent / "data"
-PEERS = ROOT.parent / "shared" / "peer-models" / "example-parallel-robots"
+#: Gepetto's example-parallel-robots (BSD-3), vendored with its licence
+PEERS = DATA / "example-parallel-robots"
 
 
 @pytest.fixture(scope="session")

@@ -24,14 +24,10 @@ from pkmtorque.importers.mjcf import build_mjcf_tree, read_mjcf
 HERE = Path(__file__).resolve().parent
 URDF_DIR = HERE.parent / "urdf"
 MJCF = HERE / "data" / "mjcf"
-PEERS = Path(__file__).resolve().parents[2] / "shared" / "peer-models" / "example-parallel-robots"
+PEERS = HERE / "data" / "example-parallel-robots"  # vendored, BSD-3 (see its LICENSE)
 FIVEBAR = PEERS / "5bar_linkage" / "robot.yaml"
 CASSIE = PEERS / "cassie_like" / "robot.yaml"
 
-peers = pytest.mark.skipif(
-    not FIVEBAR.exists() or not CASSIE.exists(),
-    reason=f"peer models not found at {PEERS} (shared/peer-models/ beside the repository)",
-)
 
 
 def _run(capsys, *argv):
@@ -41,7 +37,6 @@ def _run(capsys, *argv):
 
 
 # ---------------------------------------------------------------- Gepetto: the peer models
-@peers
 def test_5bar_without_end_effector():
     mech = pk.load(FIVEBAR)
     assert mech.nv == 6 and mech.nq == 6
@@ -55,7 +50,6 @@ def test_5bar_without_end_effector():
     assert mech.name == "5bar_linkage"
 
 
-@peers
 def test_5bar_effector_y_z():
     mech = pk.load(FIVEBAR, end_effector="effector", task="y,z")
     assert (mech.mobility, mech.idle, mech.dof, mech.redundancy) == (3, 1, 2, 0)
@@ -71,7 +65,6 @@ def test_5bar_effector_y_z():
     assert np.abs(mech.ee_jacobian(mech.q0)[0] @ g).max() < 1e-12
 
 
-@peers
 def test_5bar_neutral_is_open_and_assembles_from_it():
     mech = pk.load(FIVEBAR)
     # at the URDF's neutral configuration both legs hang straight down, their tips 0.3 m apart
@@ -84,7 +77,6 @@ def test_5bar_neutral_is_open_and_assembles_from_it():
     assert q["free1"] == pytest.approx(-q["free2"], abs=1e-9)
 
 
-@peers
 def test_5bar_j_matches_finite_differences():
     from conftest import fd_actuation
 
@@ -95,7 +87,6 @@ def test_5bar_j_matches_finite_differences():
     np.testing.assert_allclose(j, fd_actuation(mech, pose, q), atol=1e-6 * np.abs(j).max())
 
 
-@peers
 def test_cassie_mobility_and_rank():
     mech = pk.load(CASSIE)
     assert mech.nv == 19
@@ -106,7 +97,6 @@ def test_cassie_mobility_and_rank():
     assert np.abs(mech.loop_residual(mech.q0)).max() < 1e-10
 
 
-@peers
 def test_cassie_foot_has_5_dof_and_2_idle_rod_spins():
     with pytest.raises(
         InputError,
@@ -128,7 +118,6 @@ def test_cassie_foot_has_5_dof_and_2_idle_rod_spins():
     assert mech.actuation_matrix(mech.q0).shape == (5, 5)
 
 
-@peers
 def test_cli_info_json_5bar(capsys):
     code, out, err = _run(capsys, "info", FIVEBAR, "--json")
     assert code == 0 and err == ""
@@ -137,7 +126,6 @@ def test_cli_info_json_5bar(capsys):
     assert info["idle"] is None and info["dof"] is None
 
 
-@peers
 def test_cli_info_json_5bar_with_end_effector(capsys):
     code, out, _ = _run(
         capsys, "info", FIVEBAR, "--end-effector", "effector", "--task", "y,z", "--json"
@@ -148,7 +136,6 @@ def test_cli_info_json_5bar_with_end_effector(capsys):
     assert info["end_effector"] == "effector" and info["task"] == ["y", "z"]
 
 
-@peers
 def test_cli_jacobian_json_5bar(capsys):
     code, out, _ = _run(
         capsys, "jacobian", FIVEBAR, "--end-effector", "effector", "--task", "y,z", "--json"
