@@ -29,7 +29,6 @@ FIVEBAR = PEERS / "5bar_linkage" / "robot.yaml"
 CASSIE = PEERS / "cassie_like" / "robot.yaml"
 
 
-
 def _run(capsys, *argv):
     code = main([str(a) for a in argv])
     out, err = capsys.readouterr()
