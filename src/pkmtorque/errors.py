@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable
+from typing import Any
 
 __all__ = [
     "PkmError",
@@ -51,7 +52,70 @@ def format_choices(name: str, valid: Iterable[str], limit: int = 12) -> str:
 
 
 class PkmError(Exception):
-    """Base of every error pkmtorque raises on purpose."""
+    """Base of every error pkmtorque raises on purpose.
+
+    Errors are structured: the one-line message ``str(err)`` is composed from the fields
+    below (``location: key: detail``), so that callers (the CLI above all) restate an error
+    in their own terms, e.g. name the option that set ``key``, from the fields alone; nothing
+    ever parses a message.
+
+    Attributes:
+        detail: what is wrong, without where.
+        key: the input concerned, as the library names it: a dotted key of a mechanism file
+            (``actuated[3]``, ``loops[0].frames[1]``) or a parameter (``pose``, ``wrench``,
+            ``samples``, ``hold.rz``, ``end_effector``, ``task``); ``None`` if none.
+        location: where: ``"m.yaml:12"``, ``"m.yaml"``, a mechanism's name; ``None`` if none.
+        value: the offending value, where there is one.
+        valid: the valid alternatives, where they are known (a list), else ``None``.
+    """
+
+    def __init__(
+        self,
+        detail: str = "",
+        *,
+        key: str | None = None,
+        location: str | None = None,
+        value: Any = None,
+        valid: Iterable[Any] | None = None,
+    ):
+        self.detail = str(detail)
+        self.key = key
+        self.location = location
+        self.value = value
+        self.valid = list(valid) if valid is not None else None
+        super().__init__(self.compose())
+
+    def compose(self) -> str:
+        """The one-line message from the fields: ``location: key: detail``."""
+        parts = [p for p in (self.location, self.key) if p]
+        # a newline in a user's name must not split the one-line message
+        return ": ".join([*parts, self.detail]).replace("\n", "\\n").replace("\r", "\\r")
+
+    def restated(self, **fields: Any) -> PkmError:
+        """A copy with some fields replaced (``key=``, ``location=``, ``detail=``) and the
+        message composed anew; the type and every other attribute are kept."""
+        out = _rebuild(type(self), dict(self.__dict__), self.args)
+        for name, value in fields.items():
+            if name not in ("detail", "key", "location", "value", "valid"):
+                raise TypeError(f"restated: unknown field {name!r}")
+            setattr(out, name, value)
+        out.args = (out.compose(),)
+        return out
+
+    def __str__(self) -> str:
+        return self.args[0] if self.args else ""
+
+    def __reduce__(self):
+        # pickled whole (workers of a distributed sweep send errors back): the subclasses'
+        # constructors take other arguments than ``args``
+        return _rebuild, (type(self), dict(self.__dict__), self.args)
+
+
+def _rebuild(cls: type, state: dict, args: tuple) -> PkmError:
+    out = Exception.__new__(cls)
+    out.__dict__.update(state)
+    out.args = args
+    return out
 
 
 class InputError(PkmError):
@@ -66,11 +130,12 @@ class MechanismFileError(InputError):
         line: 1-based line number where the parser knows it, else ``None``.
     """
 
-    def __init__(self, path, message: str, line: int | None = None):
+    def __init__(self, path, message: str, line: int | None = None, **fields: Any):
         self.path = str(path)
         self.line = line
         where = f"{self.path}:{line}" if line is not None else self.path
-        super().__init__(f"{where}: {message}")
+        fields.setdefault("location", where)
+        super().__init__(message, **fields)
 
 
 class NameNotFound(InputError):
@@ -82,12 +147,18 @@ class NameNotFound(InputError):
         valid: the names that exist.
     """
 
-    def __init__(self, kind: str, name: str, valid: Iterable[str], where: str = ""):
+    def __init__(self, kind: str, name: str, valid: Iterable[str], where: str = "", **fields):
         self.kind = kind
         self.name = name
-        self.valid = list(valid)
-        prefix = f"{where}: " if where else ""
-        super().__init__(f"{prefix}unknown {kind} '{name}' ({format_choices(name, self.valid)})")
+        valid = list(valid)
+        if where and "key" not in fields:
+            fields["key"] = where
+        super().__init__(
+            f"unknown {kind} '{name}' ({format_choices(name, valid)})",
+            value=name,
+            valid=valid,
+            **fields,
+        )
 
 
 class ShapeError(InputError):
@@ -105,9 +176,9 @@ class KinematicsError(PkmError):
         residual: the norm of the remaining residual when it gave up (``None`` if unknown).
     """
 
-    def __init__(self, message: str, residual: float | None = None):
+    def __init__(self, message: str, residual: float | None = None, **fields: Any):
         self.residual = residual
-        super().__init__(message)
+        super().__init__(message, **fields)
 
 
 class AssemblyError(KinematicsError):
@@ -118,9 +189,11 @@ class AssemblyError(KinematicsError):
         residual: how far it stays open [m or rad].
     """
 
-    def __init__(self, message: str, loop: str | None = None, residual: float | None = None):
+    def __init__(
+        self, message: str, loop: str | None = None, residual: float | None = None, **fields
+    ):
         self.loop = loop
-        super().__init__(message, residual)
+        super().__init__(message, residual, **fields)
 
 
 class BranchJumpError(KinematicsError):
@@ -130,9 +203,9 @@ class BranchJumpError(KinematicsError):
         index: the path sample at which the jump was detected.
     """
 
-    def __init__(self, message: str, index: int, residual: float | None = None):
+    def __init__(self, message: str, index: int, residual: float | None = None, **fields):
         self.index = index
-        super().__init__(message, residual)
+        super().__init__(message, residual, **fields)
 
 
 class SingularityError(PkmError):
@@ -140,17 +213,20 @@ class SingularityError(PkmError):
 
     Attributes:
         kind: ``"task"`` (the end-effector loses a direction: J_e G rank-deficient),
-            ``"actuation"`` (the actuators lose control of a direction: j rank-deficient)
-            or ``"square"`` (a square sub-matrix of j is singular).
+            ``"actuation"`` (the actuators lose control of a direction: j rank-deficient),
+            ``"constraint"`` (the loop Jacobian changes rank) or ``"square"`` (a square
+            sub-matrix of j is singular).
         sigma_min: the smallest singular value found.
         index: the sample index in a batch, else ``None``.
     """
 
-    def __init__(self, message: str, kind: str, sigma_min: float, index: int | None = None):
+    def __init__(
+        self, message: str, kind: str, sigma_min: float, index: int | None = None, **fields
+    ):
         self.kind = kind
         self.sigma_min = float(sigma_min)
         self.index = index
-        super().__init__(message)
+        super().__init__(message, **fields)
 
 
 class InfeasibleError(PkmError):
@@ -160,9 +236,9 @@ class InfeasibleError(PkmError):
         violation: the smallest achievable bound violation [N·m or N].
     """
 
-    def __init__(self, message: str, violation: float):
+    def __init__(self, message: str, violation: float, **fields: Any):
         self.violation = float(violation)
-        super().__init__(message)
+        super().__init__(message, **fields)
 
 
 def as_float_array(value, what: str):
