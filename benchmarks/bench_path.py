@@ -26,7 +26,7 @@ def direct(mech, poses, q0):
     """The baseline: everything recomputed per sample, nothing shared."""
     model, data = mech.model, mech.model.createData()
     lp = mech.loops[0]
-    rows = mech._task_rows
+    rows = mech.task_map.blocks[0].rows
     act = mech.actuator_dofs
     out_q = np.empty((len(poses), model.nq))
     out_j = np.empty((len(poses), len(rows), len(act)))

@@ -7,8 +7,7 @@ import pytest
 
 import pkmtorque as pk
 from conftest import DATA
-from pkmtorque.batch import BatchKinematics
-from pkmtorque.kinematics import _System, track
+from pkmtorque.kinematics import BatchKinematics, KinematicSystem, track
 
 
 def _circle(mech, n, amp, spin=0.0):
@@ -36,7 +35,7 @@ def test_batched_equals_sequential(path, amp, spin):
     poses = _circle(mech, 600, amp, spin)
     fast = track(mech, poses, batched=True)
     slow = track(mech, poses, batched=False)
-    assert mech._batch.supported
+    assert mech.batch.supported
     np.testing.assert_allclose(fast.q, slow.q, atol=1e-9)
     scale = np.abs(slow.j).max()
     np.testing.assert_allclose(fast.j, slow.j, atol=1e-9 * scale)
@@ -51,7 +50,7 @@ def test_batched_equals_sequential(path, amp, spin):
 
 def test_batch_system_matches_pinocchio_system():
     mech = pk.load(DATA / "tilted_2rrr.yaml")
-    bk = BatchKinematics(mech)
+    bk = BatchKinematics(mech.model, mech.loops, mech.task_map)
     rng = np.random.default_rng(0)
     import pinocchio as pin
 
@@ -59,17 +58,18 @@ def test_batch_system_matches_pinocchio_system():
         [pin.integrate(mech.model, mech.q0, rng.uniform(-0.3, 0.3, mech.nv)) for _ in range(5)]
     )
     targets = np.array([mech.pose(mech.q0)] * 5) + 0.01
-    f, a, jc, je, pose = bk.system(qs, targets)
+    ev = bk.evaluate(qs, targets)
+    f, a, je = ev.f, ev.a, ev.je
     for k in range(5):
-        fk, ak = _System(mech, "ik", target=targets[k])(qs[k])
+        fk, ak = KinematicSystem(mech, "ik", target=targets[k])(qs[k])
         np.testing.assert_allclose(f[k], fk, atol=1e-13)
         np.testing.assert_allclose(a[k], ak, atol=1e-12)
-        np.testing.assert_allclose(je[k], mech.ee_jacobian(qs[k])[mech._task_rows], atol=1e-13)
+        np.testing.assert_allclose(je[k], mech.task_jacobian(qs[k]), atol=1e-13)
 
 
 def test_unsupported_joints_take_the_sequential_route():
     mech = pk.load(DATA / "planar_bar_2rrr.yaml")  # the bar on a URDF planar joint
-    bk = BatchKinematics(mech)
+    bk = BatchKinematics(mech.model, mech.loops, mech.task_map)
     assert not bk.supported and "bar_free" in bk.reason
     poses = _circle(mech, 150, 0.02)
     res = track(mech, poses)  # automatic: sequential, same numbers as ik_path
@@ -97,7 +97,7 @@ def test_free_flyer_batched_equals_sequential(path):
         ]
     )
     fast = track(mech, poses, batched=True)
-    assert mech._batch.supported
+    assert mech.batch.supported
     slow = track(mech, poses, batched=False)
     np.testing.assert_allclose(fast.q, slow.q, atol=1e-9)
     np.testing.assert_allclose(fast.j, slow.j, atol=1e-9 * np.abs(slow.j).max())
@@ -112,7 +112,7 @@ def test_square_and_svd_routes_agree():
         poses = _circle(mech, 40, 0.01)
         res = track(mech, poses, batched=False)
         jc = np.array([mech.loop_jacobian(q) for q in res.q])
-        je = np.array([mech.ee_jacobian(q)[mech._task_rows] for q in res.q])
+        je = np.array([mech.task_jacobian(q) for q in res.q])
         sq = mech.actuation_from_jacobians(jc, je, route="square")
         sv = mech.actuation_from_jacobians(jc, je, route="svd")
         np.testing.assert_allclose(sq.j, sv.j, atol=1e-10 * np.abs(sv.j).max())
@@ -124,7 +124,7 @@ def test_a_path_the_batch_cannot_trust_falls_back(monkeypatch):
     """If the vectorised Newton fails its checks, the sequential route answers."""
     mech = pk.load("2rrr")
     poses = _circle(mech, 300, 0.03)
-    import pkmtorque.kinematics as kin
+    import pkmtorque.kinematics.continuation as kin
 
     monkeypatch.setattr(kin, "CORRECTION_RATIO", -1.0)  # every correction now looks too big
     with pytest.raises(pk.KinematicsError):

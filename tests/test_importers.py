@@ -600,7 +600,7 @@ def test_mjcf_core_errors_name_the_element(tmp_path):
     )
     with pytest.raises(
         InputError,
-        match=r"edited\.xml:\d+: <actuator>: joint 'F' has 3 "
+        match=r"edited\.xml:\d+: <motor joint=\"F\">: joint 'F' has 3 "
         "degrees of freedom",
     ):
         pk.load(path)

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pkmtorque as pk
-from pkmtorque.kinematics import _System, newton
+from pkmtorque.kinematics import KinematicSystem, newton
 
 
 def _mode(mech, q):
@@ -69,7 +69,7 @@ def test_plain_newton_does_jump_where_ours_does_not(rrr2):
     jumps = 0
     for _ in range(200):
         target = np.array([rng.uniform(-0.1, 0.25), rng.uniform(0.0, 0.4), rng.uniform(-1.5, 1.5)])
-        res = newton(_System(rrr2, "ik", target=target), rrr2.q0, rrr2.model, max_iter=100)
+        res = newton(KinematicSystem(rrr2, "ik", target=target), rrr2.q0, rrr2.model, max_iter=100)
         if res.converged and _mode(rrr2, res.q) != _mode(rrr2, rrr2.q0):
             jumps += 1
             try:
@@ -96,10 +96,10 @@ def test_mode_flip_is_reported_as_a_branch_jump(rrr2, monkeypatch):
     """The reporting path on its own: from sample 3 on, the determinant's sign after every step
     differs from the one before it (as when a path crosses a singularity): BranchJumpError
     naming sample 3, after the step was halved to the limit."""
-    import pkmtorque.kinematics as kin
+    import pkmtorque.kinematics.continuation as kin
 
     state = {"index": None, "calls": 0}
-    real_sig, real_continue = _System.signature, kin._continue
+    real_sig, real_continue = KinematicSystem.signature, kin.continue_to
 
     def flipping(self, a):
         state["calls"] += 1
@@ -112,8 +112,8 @@ def test_mode_flip_is_reported_as_a_branch_jump(rrr2, monkeypatch):
         state["calls"] = 0 if depth == 0 else state["calls"]
         return real_continue(system, q, x_from, x_to, index, depth)
 
-    monkeypatch.setattr(_System, "signature", flipping)
-    monkeypatch.setattr(kin, "_continue", tracking)
+    monkeypatch.setattr(KinematicSystem, "signature", flipping)
+    monkeypatch.setattr(kin, "continue_to", tracking)
     n = 8
     t = 2 * np.pi * np.arange(n) / n
     poses = np.column_stack([0.075 + 0.01 * np.cos(t), 0.25 + 0.01 * np.sin(t), np.zeros(n)])

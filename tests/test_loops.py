@@ -63,10 +63,27 @@ def _random_q(model, seed):
     return pin.integrate(model, q, v)
 
 
-def _residual(loop, model, data, q):
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _frames(loop, model, data, q):
+    """(R_a, p_a, R_b, p_b) and d = J_b - J_a at q, as the Mechanism hands them over."""
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    return loop.residual(data)
+    ma, mb = data.oMf[loop.fid_a], data.oMf[loop.fid_b]
+    d = pin.getFrameJacobian(model, data, loop.fid_b, _LWA) - pin.getFrameJacobian(
+        model, data, loop.fid_a, _LWA
+    )
+    return (ma.rotation, ma.translation, mb.rotation, mb.translation), d
+
+
+def _residual(loop, model, data, q):
+    return loop.residual(*_frames(loop, model, data, q)[0])
+
+
+def _jacobian(loop, model, data, q):
+    (ra, _, rb, _), d = _frames(loop, model, data, q)
+    return loop.jacobian(ra, rb, d)
 
 
 @pytest.mark.parametrize("kind", sorted(LOOP_CLASSES))
@@ -78,8 +95,7 @@ def test_loop_jacobian_matches_finite_differences(kind, pair, seed):
     q = _random_q(model, seed)
     fids = tuple(model.getFrameId(n) for n in pair)
     loop = LOOP_CLASSES[kind]("L", pair, fids)
-    _residual(loop, model, data, q)
-    jac = loop.jacobian(model, data)
+    jac = _jacobian(loop, model, data, q)
     h = 1e-6
     fd = np.zeros_like(jac)
     for i in range(model.nv):
@@ -106,8 +122,7 @@ def test_point_loop_jacobian_matches_pinocchio_rigid_constraint():
     q = _random_q(model, 7)
     fa, fb = model.getFrameId("pa"), model.getFrameId("pb")
     loop = LOOP_CLASSES["point"]("L", ("pa", "pb"), (fa, fb))
-    _residual(loop, model, data, q)
-    ours = loop.jacobian(model, data)
+    ours = _jacobian(loop, model, data, q)
     fra, frb = model.frames[fa], model.frames[fb]
     cm = pin.RigidConstraintModel(
         pin.ContactType.CONTACT_3D,
@@ -126,3 +141,36 @@ def test_point_loop_jacobian_matches_pinocchio_rigid_constraint():
     models[0].calc(model, data, datas[0])
     theirs = pin.getConstraintsJacobian(model, data, models, datas)
     np.testing.assert_allclose(theirs, -ours, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", sorted(LOOP_CLASSES))
+def test_one_definition_serves_one_and_many_configurations(kind):
+    """The same class evaluated on stacked frames (N, ...) gives, sample by sample, what it
+    gives on one configuration's frames: the batched kinematics has no loop maths of its own."""
+    model = _model()
+    data = model.createData()
+    fids = (model.getFrameId("pa"), model.getFrameId("pb"))
+    loop = LOOP_CLASSES[kind]("L", ("pa", "pb"), fids)
+    singles = [_frames(loop, model, data, _random_q(model, s)) for s in range(6)]
+    stacked = [np.array([f[0][i] for f in singles]) for i in range(4)]
+    d = np.array([f[1] for f in singles])
+    res = loop.residual(*stacked)
+    jac = loop.jacobian(stacked[0], stacked[2], d)
+    assert res.shape == (6, loop.size) and jac.shape == (6, loop.size, model.nv)
+    for k, (frames, dk) in enumerate(singles):
+        np.testing.assert_allclose(res[k], loop.residual(*frames), atol=1e-15)
+        np.testing.assert_allclose(jac[k], loop.jacobian(frames[0], frames[2], dk), atol=1e-15)
+
+
+def test_frame_loop_residual_near_pi_matches_pinocchio():
+    """log3 of a relative rotation a hair below pi: accurate (the axis from the symmetric part
+    of R), as pin.log3 is."""
+    loop = LOOP_CLASSES["frame"]("L", ("pa", "pb"), (1, 2))
+    ra = pin.rpy.rpyToMatrix(0.2, -0.1, 0.3)
+    axis = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    for gap in (1e-2, 1e-4, 1e-7):
+        rb = ra @ pin.exp3((np.pi - gap) * axis)
+        # stacked (the batched route's numpy log3, not pin.log3)
+        ours = loop.residual(ra[None], np.zeros((1, 3)), rb[None], np.zeros((1, 3)))[0, 3:]
+        np.testing.assert_allclose(ours, pin.log3(ra.T @ rb), atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(ours), np.pi - gap, atol=1e-12)

@@ -69,7 +69,7 @@ def _virtual_work_along_path(mech, q_path, rng):
             pin.difference(mech.model, q_path[k], q_path[k + 1])
             - pin.difference(mech.model, q_path[k], q_path[k - 1])
         ) / (2 * dt)
-        twist = (mech.ee_jacobian(q_path[k]) @ v)[mech._task_rows]
+        twist = mech.task_jacobian(q_path[k]) @ v
         qdot_act = (mech.actuator_values(q_path[k + 1]) - mech.actuator_values(q_path[k - 1])) / (
             2 * dt
         )

@@ -104,7 +104,7 @@ def virtual_work_gap(mech, q_path: np.ndarray, w: np.ndarray) -> tuple[float, fl
     js = mech.actuation_matrix(q_path)
     taus = np.array([np.linalg.pinv(j) @ w for j in js])
     acts = np.array([mech.actuator_values(q) for q in q_path])
-    rows = [pk.mechanism._TASK_ROW[t] for t in mech.task]
+    rows = mech.task_map.blocks[0].rows
     w_act = w_ext = scale = 0.0
     for k in range(len(q_path) - 1):
         a = mech.frame_placement(q_path[k], mech.end_effector)

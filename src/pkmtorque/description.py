@@ -18,7 +18,7 @@ from typing import Any
 
 import yaml
 
-from .errors import MechanismFileError, format_choices
+from .errors import InputError, MechanismFileError, NameNotFound, format_choices
 
 __all__ = [
     "TASK_COORDINATES",
@@ -144,13 +144,23 @@ class MechanismSpec:
             return f"{self.key_names[head]}.{tail}"
         return key
 
-    def error(self, key: str, message: str) -> MechanismFileError:
-        """An error about ``key`` (dotted), located at its line when known."""
+    def line(self, key: str) -> int | None:
+        """The line of ``key`` (dotted) in the file, or of its parent, when known."""
         line = self.lines.get(key)
         if line is None and "." in key:
             line = self.lines.get(key.rsplit(".", 1)[0])
+        return line
+
+    def location(self, key: str) -> str:
+        """Where ``key`` is: ``"file:line"``, or the file when the line is unknown."""
+        where = str(self.path) if self.path is not None else "<mechanism>"
+        line = self.line(key)
+        return f"{where}:{line}" if line is not None else where
+
+    def error(self, key: str, message: str) -> MechanismFileError:
+        """An error about ``key`` (dotted), located at its line when known."""
         where = self.path if self.path is not None else "<mechanism>"
-        return MechanismFileError(where, f"{self.shown_key(key)}: {message}", line)
+        return MechanismFileError(where, message, self.line(key), key=self.shown_key(key))
 
 
 class _LineLoader(yaml.SafeLoader):
@@ -237,23 +247,21 @@ def parse_task(task: Any, where: str = "task") -> tuple[str, ...]:
     """Validate a list of task coordinate names (a subset of ``x y z rx ry rz``).
 
     Raises:
-        ValueError: with a message naming the culprit (callers restate it).
+        InputError: naming the culprit, with ``key=where``.
     """
     if isinstance(task, str):
         task = [t.strip() for t in task.replace(",", " ").split()]
     if not isinstance(task, (list, tuple)) or not task:
-        raise ValueError(
-            f"{where}: expected a list of task coordinates from {' '.join(TASK_COORDINATES)}"
+        raise InputError(
+            f"expected a list of task coordinates from {' '.join(TASK_COORDINATES)}", key=where
         )
     out = []
     for t in task:
         t = str(t)
         if t not in TASK_COORDINATES:
-            raise ValueError(
-                f"{where}: unknown task coordinate '{t}' ({format_choices(t, TASK_COORDINATES)})"
-            )
+            raise NameNotFound("task coordinate", t, TASK_COORDINATES, key=where)
         if t in out:
-            raise ValueError(f"{where}: task coordinate '{t}' is given twice")
+            raise InputError(f"task coordinate '{t}' is given twice", key=where, value=t)
         out.append(t)
     return tuple(out)
 
@@ -397,8 +405,8 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
             raise spec.error("end_effector", "needs both 'frame' and 'task'")
         try:
             task = parse_task(ee["task"], "end_effector.task")
-        except ValueError as exc:
-            raise spec.error("end_effector.task", str(exc).split(": ", 1)[1]) from None
+        except InputError as exc:
+            raise spec.error("end_effector.task", exc.detail) from None
         spec.end_effector = EndEffectorSpec(
             frame=_name(spec, "end_effector.frame", ee["frame"]), task=task
         )

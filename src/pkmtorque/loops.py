@@ -1,19 +1,23 @@
-"""Loop-closure constraints: one residual and one Jacobian per loop type.
+"""Loop-closure constraints: one class per loop type, evaluated for one or for N configurations.
 
 A loop joins two frames ``a`` and ``b`` of the spanning tree. Like mink's equality-constraint
 task, each type gives a residual ``r(q)`` that vanishes when the loop is closed and its exact
 derivative ``J`` with ``dr/dt = J v`` for the generalised velocity ``v`` (so that finite
 differences along ``pin.integrate(q, h e_i)`` reproduce ``J[:, i]``, away from the solution too).
 
-- ``point`` (3): ``r = p_b - p_a`` in the world [m]; Jacobian from the two frames'
-  LOCAL_WORLD_ALIGNED linear Jacobians.
+- ``point`` (3): ``r = p_b - p_a`` in the world [m].
 - ``revolute`` (5): the point residual and ``[x_a . z_b, y_a . z_b]``, the z axis of ``b`` seen
   in ``a`` off the z axis [-]; zero for parallel (and anti-parallel, which assembly rejects) axes.
-- ``frame`` (6): the point residual and ``log3(R_a^T R_b)`` [rad]; the rotation part's
-  Jacobian is ``Jlog3(R) R_b^T (J_b,ang - J_a,ang)`` with world angular Jacobians.
+- ``frame`` (6): the point residual and ``log3(R_a^T R_b)`` [rad].
 
-All quantities are read from a ``pin.Data`` on which ``computeJointJacobians`` and
-``updateFramePlacements`` have run at the current q (see ``Mechanism``).
+Each class is written once, on stacked arrays (:mod:`pkmtorque.lie`): the frames' world
+rotations ``(..., 3, 3)`` and positions ``(..., 3)``, and ``d = J_b - J_a`` ``(..., 6, k)``,
+the difference of the two frames' LOCAL_WORLD_ALIGNED Jacobians (linear rows first) on any k
+velocity columns. With no leading axis it serves :class:`~pkmtorque.mechanism.Mechanism` at one
+configuration (Pinocchio's placements and Jacobians); with a leading axis of N it serves the
+batched kinematics of a path (:mod:`pkmtorque.kinematics.batch`). Adding a loop type is one
+subclass here (its ``type``, ``size``, ``units``, ``residual`` and ``rotation_jacobian``) and
+its tests.
 """
 
 from __future__ import annotations
@@ -21,15 +25,10 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
-import pinocchio as pin
+
+from . import lie
 
 __all__ = ["LoopConstraint", "PointLoop", "RevoluteLoop", "FrameLoop", "LOOP_CLASSES", "make_loop"]
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 class LoopConstraint(ABC):
@@ -38,6 +37,8 @@ class LoopConstraint(ABC):
     Attributes:
         name: loop name.
         frames: the two frame names.
+        fid_a, fid_b: their Pinocchio frame ids.
+        type: the loop type's name in a mechanism file.
         size: number of scalar equations.
         units: unit of each residual component.
     """
@@ -45,6 +46,8 @@ class LoopConstraint(ABC):
     type: str = ""
     size: int = 0
     units: tuple[str, ...] = ()
+    #: whether the rotation part is a ``log3`` (ill-conditioned within ``lie.NEAR_PI`` of pi)
+    rotation_is_log: bool = False
 
     def __init__(self, name: str, frames: tuple[str, str], fids: tuple[int, int]):
         self.name = name
@@ -54,19 +57,34 @@ class LoopConstraint(ABC):
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, {self.frames[0]!r} = {self.frames[1]!r})"
 
-    @abstractmethod
-    def residual(self, data: pin.Data) -> np.ndarray:
-        """The closure error at the current q, shape (size,)."""
+    def residual(self, ra: np.ndarray, pa: np.ndarray, rb: np.ndarray, pb: np.ndarray):
+        """The closure error, (..., size): the position gap, then the rotation part."""
+        rot = self.rotation_residual(ra, rb)
+        gap = pb - pa
+        return gap if rot is None else np.concatenate([gap, rot], axis=-1)
+
+    def jacobian(self, ra: np.ndarray, rb: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """d residual / dt = J v, (..., size, k), from ``d = J_b - J_a`` (..., 6, k)."""
+        rot = self.rotation_jacobian(ra, rb, d[..., 3:, :])
+        return d[..., :3, :] if rot is None else np.concatenate([d[..., :3, :], rot], axis=-2)
 
     @abstractmethod
-    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
-        """d residual / dt = J v, shape (size, nv)."""
+    def rotation_residual(self, ra: np.ndarray, rb: np.ndarray) -> np.ndarray | None:
+        """The rotation part of the residual (..., size - 3), or ``None`` for none."""
 
-    def _linear(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        # (eigenpy hands a one-column matrix back as a vector: nv = 1 needs the reshape)
-        ja = pin.getFrameJacobian(model, data, self.fid_a, _LWA).reshape(6, model.nv)
-        jb = pin.getFrameJacobian(model, data, self.fid_b, _LWA).reshape(6, model.nv)
-        return ja, jb
+    @abstractmethod
+    def rotation_jacobian(self, ra: np.ndarray, rb: np.ndarray, dw: np.ndarray):
+        """Its Jacobian (..., size - 3, k) from ``dw = J_b,ang - J_a,ang``, or ``None``."""
+
+    def axis_cosine(self, ra: np.ndarray, rb: np.ndarray) -> np.ndarray | float:
+        """cos of the angle between the two frames' z axes (+1 aligned, -1 opposed)."""
+        return np.sum(ra[..., :, 2] * rb[..., :, 2], axis=-1)
+
+    @property
+    def needs_aligned_axes(self) -> bool:
+        """Whether the loop's rotation residual also vanishes for opposed z axes (a closure
+        that assembly must reject)."""
+        return False
 
 
 class PointLoop(LoopConstraint):
@@ -76,12 +94,11 @@ class PointLoop(LoopConstraint):
     size = 3
     units = ("m", "m", "m")
 
-    def residual(self, data):
-        return data.oMf[self.fid_b].translation - data.oMf[self.fid_a].translation
+    def rotation_residual(self, ra, rb):
+        return None
 
-    def jacobian(self, model, data):
-        ja, jb = self._linear(model, data)
-        return jb[:3] - ja[:3]
+    def rotation_jacobian(self, ra, rb, dw):
+        return None
 
 
 class RevoluteLoop(LoopConstraint):
@@ -91,21 +108,17 @@ class RevoluteLoop(LoopConstraint):
     size = 5
     units = ("m", "m", "m", "-", "-")
 
-    def residual(self, data):
-        ma, mb = data.oMf[self.fid_a], data.oMf[self.fid_b]
-        v = ma.rotation.T @ mb.rotation[:, 2]
-        return np.concatenate([mb.translation - ma.translation, v[:2]])
+    def rotation_residual(self, ra, rb):
+        # z_b in the frame of a: R_a^T z_b, off its z axis
+        return np.einsum("...ji,...j->...i", ra[..., :2], rb[..., :, 2])
 
-    def axis_cosine(self, data) -> float:
-        """cos of the angle between the two z axes (+1 when aligned, -1 when opposed)."""
-        return float(data.oMf[self.fid_a].rotation[:, 2] @ data.oMf[self.fid_b].rotation[:, 2])
+    def rotation_jacobian(self, ra, rb, dw):
+        # d(R_a^T z_b)/dt = -R_a^T [z_b]x (w_b - w_a)
+        return -lie.swap(ra[..., :2]) @ lie.cross_rows(rb[..., :, 2], dw)
 
-    def jacobian(self, model, data):
-        ja, jb = self._linear(model, data)
-        ra = data.oMf[self.fid_a].rotation
-        zb = data.oMf[self.fid_b].rotation[:, 2]
-        rot = -(ra.T @ _skew(zb) @ (jb[3:] - ja[3:]))
-        return np.vstack([jb[:3] - ja[:3], rot[:2]])
+    @property
+    def needs_aligned_axes(self) -> bool:
+        return True
 
 
 class FrameLoop(LoopConstraint):
@@ -114,19 +127,14 @@ class FrameLoop(LoopConstraint):
     type = "frame"
     size = 6
     units = ("m", "m", "m", "rad", "rad", "rad")
+    rotation_is_log = True
 
-    def residual(self, data):
-        ma, mb = data.oMf[self.fid_a], data.oMf[self.fid_b]
-        return np.concatenate(
-            [mb.translation - ma.translation, pin.log3(ma.rotation.T @ mb.rotation)]
-        )
+    def rotation_residual(self, ra, rb):
+        return lie.log3(lie.swap(ra) @ rb)
 
-    def jacobian(self, model, data):
-        ja, jb = self._linear(model, data)
-        ra = data.oMf[self.fid_a].rotation
-        rb = data.oMf[self.fid_b].rotation
-        rot = pin.Jlog3(ra.T @ rb) @ rb.T @ (jb[3:] - ja[3:])
-        return np.vstack([jb[:3] - ja[:3], rot])
+    def rotation_jacobian(self, ra, rb, dw):
+        # d log3(R)/dt = Jlog3(R) R_b^T (w_b - w_a) for R = R_a^T R_b
+        return lie.jlog3(lie.log3(lie.swap(ra) @ rb)) @ lie.swap(rb) @ dw
 
 
 LOOP_CLASSES: dict[str, type[LoopConstraint]] = {

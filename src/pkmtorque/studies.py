@@ -577,7 +577,7 @@ def run_path(
         SingularityError: the path meets a singularity of the mechanism, or every method
             asked for is undefined on it.
     """
-    from .mechanism import singularity_error
+    from .actuation import singularity_error
 
     mech.require_end_effector()
     methods = check_methods(methods)

@@ -143,7 +143,7 @@ def cmd_jacobian(args) -> int:
     q, pose = _configuration(mech, args.pose)
     act = mech.actuation(q)
     if act.singular:
-        from ..mechanism import singularity_error
+        from ..actuation import singularity_error
 
         raise singularity_error(act.singular, act.sigma_min, act.sigma_task, name=mech.name)
     if args.json:

@@ -540,7 +540,7 @@ def cmd_trajectory(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from ..mechanism import bundled_dir
+    from ..importers import bundled_dir
     from ..progress import make_progress
     from ..studies import CASES, METHOD_LABELS, reproduce
 

@@ -40,9 +40,9 @@ from xml.parsers import expat
 import numpy as np
 import pinocchio as pin
 
+from ..configuration import config_to_mapping
 from ..description import FrameDecl, LoopSpec, MechanismSpec
 from ..errors import MechanismFileError, NameNotFound
-from ..model import config_to_mapping
 
 __all__ = ["read_mjcf", "build_mjcf_tree", "EQUALITY_LOOPS"]
 

@@ -1,0 +1,250 @@
+"""The actuation matrix ``j`` (``w = j @ tau``) from the loop and task Jacobians.
+
+From the loop Jacobian ``J_c`` (its null space basis ``G``: the velocities that keep every loop
+closed), the task rows ``J_e`` of the end-effector Jacobians (LOCAL_WORLD_ALIGNED: twist at the
+end-effector origin, world axes) and the selection ``S`` of actuated velocities::
+
+    v = G z,  t = J_e G z  =>  z = (J_e G)^+ t,  qdot_act = S G (J_e G)^+ t
+    tau . qdot_act = w . t  =>  j = (S G (J_e G)^+)^T
+
+Idle motions (in ``G`` but moving neither a task coordinate nor an actuator, such as a rod
+spinning between two spherical joints) fall in the null space of ``J_e G`` and are removed by
+the pseudo-inverse; they never reach ``j``.
+
+Two routes, vectorised over N configurations, give the same ``j``: the SVD route (general; it
+tells constraint singularities apart) and the square route (one batched solve of the square
+system ``[J_c rows; J_e]``, where there are no idle motions; several times faster).
+Singularities are told apart and flagged, never silently wrong: ``task`` (``J_e G``
+rank-deficient), ``actuation`` (``j`` rank-deficient), ``constraint`` (``J_c`` changes rank).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import InputError, SingularityError
+
+__all__ = [
+    "Actuation",
+    "ActuationSolver",
+    "null_space",
+    "square_rows",
+    "singularity_error",
+    "ROUTES",
+]
+
+#: the routes of :meth:`ActuationSolver.__call__`
+ROUTES = ("auto", "svd", "square")
+
+
+@dataclass
+class Actuation:
+    """The actuation matrix at one or N configurations, with its conditioning.
+
+    Attributes:
+        j: (m, n) or (N, m, n): w = j @ tau (NaN where ``singular`` is set).
+        sigma_min: smallest singular value of j (or (N,)).
+        sigma_task: smallest singular value of J_e G (or (N,)).
+        singular: ``""`` where regular, else ``"task"`` (the end-effector loses a direction),
+            ``"actuation"`` (the actuators lose control of one) or ``"constraint"`` (the loop
+            Jacobian changes rank); an array of str for a batch.
+    """
+
+    j: np.ndarray
+    sigma_min: np.ndarray | float
+    sigma_task: np.ndarray | float
+    singular: np.ndarray | str
+
+    def sample(self, k: int) -> Actuation:
+        """The k-th configuration of a batch, unbatched."""
+        return Actuation(
+            self.j[k], float(self.sigma_min[k]), float(self.sigma_task[k]), str(self.singular[k])
+        )
+
+
+def null_space(a: np.ndarray, tol: float) -> tuple[np.ndarray, int, np.ndarray]:
+    """Orthonormal basis of null(a), the rank, and the singular values (SVD, relative tol)."""
+    n = a.shape[1]
+    if a.shape[0] == 0:
+        return np.eye(n), 0, np.zeros(0)
+    _, s, vt = np.linalg.svd(a)
+    scale = max(1.0, s[0]) if s.size else 1.0
+    rank = int(np.sum(s > tol * scale))
+    return vt[rank:].T.copy(), rank, s
+
+
+def square_rows(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Rows of ``a`` (k, nv) forming a nonsingular square system, picked by a QR with column
+    pivoting of ``a^T``; empty when ``a`` has rank below nv (idle motions, say).
+
+    A planar mechanism's point loops give identically zero rows: this is how they go.
+    """
+    _, r, piv = scipy.linalg.qr(a.T, pivoting=True, mode="economic")
+    d = np.abs(np.diag(r))
+    rank = int(np.sum(d > tol * max(1.0, d[0]))) if d.size else 0
+    return np.sort(piv[:rank]) if rank == a.shape[1] else np.zeros(0, int)
+
+
+def singularity_error(
+    kind: str, sigma_min: float, sigma_task: float, index: int | None = None, name: str = ""
+) -> SingularityError:
+    """A SingularityError with the standard wording for a flag from :class:`Actuation`."""
+    at = f" at sample {index}" if index is not None else ""
+    fields = {"location": name or None}
+    if kind == "task":
+        return SingularityError(
+            f"singular configuration{at}: the end-effector loses a direction "
+            f"(J_e G rank-deficient, sigma_min = {sigma_task:.3g})",
+            "task",
+            sigma_task,
+            index,
+            **fields,
+        )
+    if kind == "actuation":
+        return SingularityError(
+            f"singular configuration{at}: the actuators lose control of a "
+            f"direction (j rank-deficient, sigma_min = {sigma_min:.3g})",
+            "actuation",
+            sigma_min,
+            index,
+            **fields,
+        )
+    return SingularityError(
+        f"constraint singularity{at}: the loop Jacobian changes rank",
+        "constraint",
+        0.0,
+        index,
+        **fields,
+    )
+
+
+class ActuationSolver:
+    """j from stacked loop and task Jacobians, for one mechanism's structure.
+
+    Args:
+        nv: velocity dimension.
+        nc: number of loop equations.
+        actuator_dofs: the velocity indices of the actuated joints (order of j's columns).
+        constraint_rank: the rank of the loop Jacobian at the reference configuration.
+        rows: rows of ``[J_c; J_e]`` that form a square nonsingular system there (empty
+            where none does: idle motions; the square route is then unavailable).
+        rank_tol: relative tolerance on singular values for the constraint rank.
+        singular_tol: relative smallest singular value below which j or J_e G is singular.
+    """
+
+    def __init__(
+        self,
+        *,
+        nv: int,
+        nc: int,
+        actuator_dofs: np.ndarray,
+        constraint_rank: int,
+        rows: np.ndarray,
+        rank_tol: float,
+        singular_tol: float,
+    ):
+        self.nv, self.nc = nv, nc
+        self.actuator_dofs = np.asarray(actuator_dofs, dtype=int)
+        self.constraint_rank = constraint_rank
+        self.rows = np.asarray(rows, dtype=int)
+        self.rank_tol, self.singular_tol = rank_tol, singular_tol
+
+    @property
+    def has_square_route(self) -> bool:
+        return self.rows.size > 0
+
+    def __call__(self, jc: np.ndarray, je: np.ndarray, route: str = "auto") -> Actuation:
+        """j for (N, nc, nv) loop and (N, m, nv) task Jacobians.
+
+        Args:
+            jc: loop Jacobians.
+            je: task rows of the end-effector Jacobians (twists).
+            route: ``"svd"``, ``"square"`` or ``"auto"`` (square where it applies).
+        """
+        if route not in ROUTES:
+            raise InputError(
+                f"unknown '{route}' (valid: {', '.join(ROUTES)})", key="route", value=route
+            )
+        if route != "svd" and self.has_square_route:
+            return self._square(jc, je)
+        if route == "square":
+            raise InputError(
+                "route 'square' needs a square system: this mechanism has idle "
+                "motions or dependent task rows",
+                key="route",
+            )
+        return self._svd(jc, je)
+
+    def _svd(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
+        n_samples = jc.shape[0]
+        rank = self.constraint_rank
+        flags = np.full(n_samples, "", dtype=object)
+        if self.nc:
+            _, s, vt = np.linalg.svd(jc)
+            g = np.swapaxes(vt[:, rank:, :], 1, 2)
+            scale = np.maximum(1.0, s[:, 0])
+            lost = s[:, rank - 1] <= self.rank_tol * scale if rank else np.zeros(n_samples, bool)
+            gained = (
+                s[:, rank] > self.rank_tol * scale
+                if s.shape[1] > rank
+                else np.zeros(n_samples, bool)
+            )
+            flags[lost | gained] = "constraint"
+        else:
+            g = np.broadcast_to(np.eye(self.nv), (n_samples, self.nv, self.nv))
+        jeg = je @ g
+        u, s2, vt2 = np.linalg.svd(jeg, full_matrices=False)
+        m = je.shape[1]
+        sigma_task = s2[:, m - 1] if s2.shape[1] >= m else np.zeros(n_samples)
+        task_bad = sigma_task <= self.singular_tol * np.maximum(s2[:, 0], 1e-300)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            pinv = np.swapaxes(vt2, 1, 2) @ (np.swapaxes(u, 1, 2) / s2[:, :, None])
+        j = np.swapaxes(g[:, self.actuator_dofs, :] @ pinv, 1, 2)
+        sj = np.linalg.svd(np.where(np.isfinite(j), j, 0.0), compute_uv=False)
+        sigma_min = sj[:, -1] if sj.shape[1] >= m else np.zeros(n_samples)
+        act_bad = sigma_min <= self.singular_tol * np.maximum(sj[:, 0], 1e-300)
+        flags[(flags == "") & task_bad] = "task"
+        flags[(flags == "") & act_bad] = "actuation"
+        j = np.array(j)
+        j[flags != ""] = np.nan
+        return Actuation(j, sigma_min, sigma_task, flags.astype(str))
+
+    def _square(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
+        """j from the square system A = [J_c (independent rows); J_e], no null-space SVD.
+
+        B = A^-1 [0; I] spans the loop-closing velocities with J_e B = I, so (no idle
+        motions) j = (S B)^T, and the singular values of J_e G (G orthonormal) are those of
+        (B^T B)^(-1/2): the same j, sigma_min and sigma_task as the SVD route. A rank change
+        of J_c makes A singular and is flagged ``task``.
+        """
+        rows = self.rows
+        a = np.concatenate([jc, je], axis=1)[:, rows]
+        n, nv, m = a.shape[0], self.nv, je.shape[1]
+        rhs = np.zeros((nv, m))
+        task_rows = np.flatnonzero(rows >= self.nc)
+        rhs[task_rows, rows[task_rows] - self.nc] = 1.0
+        flags = np.full(n, "", dtype=object)
+        with np.errstate(all="ignore"):
+            try:
+                b = np.linalg.solve(a, np.broadcast_to(rhs, (n, nv, m)))
+                cond_ok = np.ones(n, bool)
+            except np.linalg.LinAlgError:  # an exactly singular sample: set it aside
+                cond_ok = np.abs(np.linalg.det(a)) > 0
+                a = np.where(cond_ok[:, None, None], a, np.eye(nv))
+                b = np.linalg.solve(a, np.broadcast_to(rhs, (n, nv, m)))
+            j = np.swapaxes(b[:, self.actuator_dofs, :], 1, 2)
+            lam_b = np.linalg.eigvalsh(np.swapaxes(b, 1, 2) @ b)
+            sigma_task = np.where(cond_ok, 1.0 / np.sqrt(lam_b[:, -1]), 0.0)
+            sigma_task_max = 1.0 / np.sqrt(np.maximum(lam_b[:, 0], 1e-300))
+            # singular values of j itself (not of j j^T, whose eigenvalues lose half the
+            # digits: a rank-deficient j must come out below singular_tol)
+            sj = np.linalg.svd(np.where(np.isfinite(j), j, 0.0), compute_uv=False)
+        sigma_min, sigma_max = sj[:, -1], sj[:, 0]
+        flags[(sigma_task <= self.singular_tol * sigma_task_max) | ~cond_ok] = "task"
+        flags[(flags == "") & (sigma_min <= self.singular_tol * sigma_max)] = "actuation"
+        j = np.array(j)
+        j[flags != ""] = np.nan
+        return Actuation(j, sigma_min, sigma_task, flags.astype(str))

@@ -1,0 +1,319 @@
+"""Kinematics of N configurations at once, from the Pinocchio model's own data.
+
+Pinocchio evaluates one configuration per call, and at a few microseconds per call its Python
+overhead, not its arithmetic, bounds a path of thousands of samples. :class:`BatchKinematics`
+evaluates the same kinematics for all N samples with numpy: forward kinematics from the
+model's joint placements and motion axes, frame placements and LOCAL_WORLD_ALIGNED Jacobians
+(on each frame's support columns only), ``pin.integrate``/``pin.difference``, and, through the
+very classes that serve one configuration (:mod:`pkmtorque.loops`, :mod:`pkmtorque.task`), the
+loop residuals and Jacobians and the task error and its Jacobian.
+
+Supported: revolute (bounded or continuous, any axis), prismatic, spherical and free-flyer
+joints, fixed frames, every loop type, any task. Other joints (planar, helical, composite, ...)
+make :attr:`BatchKinematics.supported` False (the callers then take the sequential route,
+which gives the same numbers, only slower); so do rotations within
+:data:`pkmtorque.lie.NEAR_PI` of pi in a ``log3`` (frame loops, full 3-D rotation tasks),
+which come out NaN.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from .. import lie
+from ..loops import LoopConstraint
+from ..task import TaskMap
+
+__all__ = ["BatchKinematics", "FrameBatch", "Evaluation"]
+
+_I3 = np.eye(3)
+
+
+class _Joint(NamedTuple):
+    """One joint of the tree, as the batched kinematics needs it."""
+
+    jid: int
+    parent: int
+    r0: np.ndarray  # placement in the parent joint's frame: rotation
+    p0: np.ndarray  # ... and translation [m]
+    kind: str  # R, RUB (continuous), P, FF (free flyer), SPH (spherical)
+    axis: np.ndarray | None  # unit axis in the joint frame (1-DOF joints)
+    iq: int
+    iv: int
+
+
+class FrameBatch(NamedTuple):
+    """A frame at N configurations.
+
+    Attributes:
+        r: world rotations (N, 3, 3).
+        p: world positions (N, 3) [m].
+        cols: the velocity indices of the frame's support (k,).
+        jac: its LOCAL_WORLD_ALIGNED Jacobian on those columns (N, 6, k); zero elsewhere.
+    """
+
+    r: np.ndarray
+    p: np.ndarray
+    cols: np.ndarray
+    jac: np.ndarray
+
+
+class Evaluation(NamedTuple):
+    """The loop and task quantities at N configurations.
+
+    Attributes:
+        jc: loop Jacobians (N, nc, nv).
+        je: task rows of the end-effector twist Jacobians (N, m, nv).
+        f: the IK residual ``[loops; task error]`` (N, nc + m), or ``None`` without targets.
+        a: its Jacobian (N, nc + m, nv), or ``None``.
+        pose: the task poses (N, m), or ``None``.
+    """
+
+    jc: np.ndarray
+    je: np.ndarray
+    f: np.ndarray | None = None
+    a: np.ndarray | None = None
+    pose: np.ndarray | None = None
+
+
+def _joint_kind(jm, s: np.ndarray) -> tuple[str, np.ndarray | None] | str:
+    """(kind, axis) of a supported joint, else the reason it is not."""
+    short = jm.shortname()
+    if short == "JointModelFreeFlyer":
+        return "FF", None
+    if short == "JointModelSpherical":
+        return "SPH", None
+    if jm.nv != 1 or jm.nq not in (1, 2):
+        return f"({short}) is not supported"
+    lin, ang = s[:3, 0], s[3:, 0]
+    if np.linalg.norm(ang) > 0.5 and np.linalg.norm(lin) < 1e-12:
+        return ("R" if jm.nq == 1 else "RUB"), ang / np.linalg.norm(ang)
+    if np.linalg.norm(lin) > 0.5 and np.linalg.norm(ang) < 1e-12 and jm.nq == 1:
+        return "P", lin / np.linalg.norm(lin)
+    return f"({short}) is not a plain revolute or prismatic joint"
+
+
+class BatchKinematics:
+    """Vectorised kinematics of one mechanism (see the module docstring).
+
+    Args:
+        model: the mechanism's Pinocchio model (read only).
+        loops: its loop constraints.
+        task: its task map (``None`` without end-effector).
+
+    Raises nothing: :attr:`supported` says whether the mechanism can use it, and
+    :attr:`reason` why not.
+    """
+
+    def __init__(self, model: pin.Model, loops: list[LoopConstraint], task: TaskMap | None):
+        self.model = model
+        self.loops = list(loops)
+        self.task = task
+        self.nv = model.nv
+        self.nc = sum(lp.size for lp in self.loops)
+        self.supported = True
+        self.reason = ""
+        self._joints: list[_Joint] = []
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        for jid in range(1, model.njoints):
+            jm = model.joints[jid]
+            kind = _joint_kind(jm, np.asarray(data.joints[jid].S).reshape(6, -1))
+            if isinstance(kind, str):
+                self.supported = False
+                self.reason = f"joint '{model.names[jid]}' {kind}"
+                return
+            pl = model.jointPlacements[jid]
+            self._joints.append(
+                _Joint(
+                    jid,
+                    model.parents[jid],
+                    pl.rotation.copy(),
+                    pl.translation.copy(),
+                    kind[0],
+                    kind[1],
+                    jm.idx_q,
+                    jm.idx_v,
+                )
+            )
+        # support[jid]: the joints from the root to jid
+        self._support = {0: []}
+        for jnt in self._joints:
+            self._support[jnt.jid] = self._support[jnt.parent] + [jnt.jid]
+        self._frames: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}
+
+    # ------------------------------------------------------------------ kinematics
+    def forward(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World rotations (N, njoints, 3, 3) and positions (N, njoints, 3) of the joints."""
+        n = qs.shape[0]
+        nj = self.model.njoints
+        rot = np.empty((n, nj, 3, 3))
+        pos = np.empty((n, nj, 3))
+        rot[:, 0] = _I3
+        pos[:, 0] = 0.0
+        for jid, parent, r0, p0, kind, axis, iq, _ in self._joints:
+            rp, pp = rot[:, parent], pos[:, parent]
+            base_r = rp @ r0
+            base_p = pp + rp @ p0
+            if kind == "FF":
+                rot[:, jid] = base_r @ lie.quat_to_matrix(qs[:, iq + 3 : iq + 7])
+                pos[:, jid] = base_p + np.einsum("nij,nj->ni", base_r, qs[:, iq : iq + 3])
+            elif kind == "SPH":
+                rot[:, jid] = base_r @ lie.quat_to_matrix(qs[:, iq : iq + 4])
+                pos[:, jid] = base_p
+            elif kind == "P":
+                rot[:, jid] = base_r
+                pos[:, jid] = base_p + base_r @ axis * qs[:, iq, None]
+            else:
+                if kind == "R":
+                    c, s = np.cos(qs[:, iq]), np.sin(qs[:, iq])
+                else:
+                    c, s = qs[:, iq], qs[:, iq + 1]
+                # Rodrigues, R_j = I + s K + (1 - c) K^2, folded into the parent's rotation
+                # so that every product has a constant right factor (one gemm, not N small ones)
+                k = lie.skew(axis)
+                rk, rkk = rp @ (r0 @ k), rp @ (r0 @ k @ k)
+                rot[:, jid] = base_r + s[:, None, None] * rk + (1 - c)[:, None, None] * rkk
+                pos[:, jid] = base_p
+        return rot, pos
+
+    def frame(self, rot: np.ndarray, pos: np.ndarray, fid: int) -> FrameBatch:
+        """World placement and LWA Jacobian of a frame, on its support's columns only."""
+        if fid not in self._frames:
+            f = self.model.frames[fid]
+            self._frames[fid] = (
+                f.parentJoint,
+                f.placement.rotation.copy(),
+                f.placement.translation.copy(),
+            )
+        jid, fr, fp = self._frames[fid]
+        r = rot[:, jid] @ fr
+        p = pos[:, jid] + rot[:, jid] @ fp
+        cols, blocks = [], []
+        for j in self._support[jid]:
+            _, _, _, _, kind, axis, _, iv = self._joints[j - 1]
+            if kind in ("FF", "SPH"):
+                ang = rot[:, j]  # (N, 3, 3): world axes of the joint frame
+                lin = np.cross(lie.swap(ang), (p - pos[:, j])[:, None, :]).swapaxes(1, 2)
+                if kind == "FF":
+                    blocks.append(np.concatenate([ang, np.zeros_like(ang)], axis=1))
+                    cols += [iv, iv + 1, iv + 2]
+                    iv += 3
+                blocks.append(np.concatenate([lin, ang], axis=1))
+                cols += [iv, iv + 1, iv + 2]
+                continue
+            a = rot[:, j] @ axis
+            if kind == "P":
+                col = np.concatenate([a, np.zeros_like(a)], axis=1)
+            else:
+                col = np.concatenate([np.cross(a, p - pos[:, j]), a], axis=1)
+            blocks.append(col[:, :, None])
+            cols.append(iv)
+        jac = np.concatenate(blocks, axis=2) if blocks else np.zeros((rot.shape[0], 6, 0))
+        return FrameBatch(r, p, np.array(cols, dtype=int), jac)
+
+    def dense(self, cols: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """Jacobian columns on ``cols`` -> the full (N, rows, nv) array."""
+        out = np.zeros(jac.shape[:2] + (self.nv,))
+        out[:, :, cols] = jac
+        return out
+
+    @staticmethod
+    def _difference(a: FrameBatch, b: FrameBatch) -> tuple[np.ndarray, np.ndarray]:
+        """J_b - J_a on the union of their supports: (columns, (N, 6, k))."""
+        cols = np.union1d(a.cols, b.cols)
+        out = np.zeros(a.jac.shape[:2] + (len(cols),))
+        out[:, :, np.searchsorted(cols, b.cols)] += b.jac
+        out[:, :, np.searchsorted(cols, a.cols)] -= a.jac
+        return cols, out
+
+    def integrate(self, qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
+        """``pin.integrate`` for all samples."""
+        out = qs.copy()
+        for _, _, _, _, kind, _, iq, iv in self._joints:
+            if kind == "FF":
+                w = vs[:, iv + 3 : iv + 6]
+                r = lie.quat_to_matrix(qs[:, iq + 3 : iq + 7])
+                out[:, iq : iq + 3] = qs[:, iq : iq + 3] + np.einsum(
+                    "nij,nj->ni", r @ lie.se3_v(w), vs[:, iv : iv + 3]
+                )
+                out[:, iq + 3 : iq + 7] = lie.quat_times_exp(qs[:, iq + 3 : iq + 7], w)
+            elif kind == "SPH":
+                out[:, iq : iq + 4] = lie.quat_times_exp(qs[:, iq : iq + 4], vs[:, iv : iv + 3])
+            elif kind == "RUB":
+                c, s = qs[:, iq], qs[:, iq + 1]
+                cv, sv = np.cos(vs[:, iv]), np.sin(vs[:, iv])
+                out[:, iq], out[:, iq + 1] = c * cv - s * sv, s * cv + c * sv
+            else:
+                out[:, iq] = qs[:, iq] + vs[:, iv]
+        return out
+
+    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """``pin.difference`` for all samples (rows of q0 and q1)."""
+        out = np.empty((q0.shape[0], self.nv))
+        for _, _, _, _, kind, _, iq, iv in self._joints:
+            if kind in ("FF", "SPH"):
+                qi = iq + 3 if kind == "FF" else iq
+                r0 = lie.quat_to_matrix(q0[:, qi : qi + 4])
+                r1 = lie.quat_to_matrix(q1[:, qi : qi + 4])
+                w = lie.log3(lie.swap(r0) @ r1)
+                if kind == "FF":
+                    p_rel = np.einsum("nji,nj->ni", r0, q1[:, iq : iq + 3] - q0[:, iq : iq + 3])
+                    out[:, iv : iv + 3] = np.einsum("nij,nj->ni", lie.se3_v(w, True), p_rel)
+                    out[:, iv + 3 : iv + 6] = w
+                else:
+                    out[:, iv : iv + 3] = w
+            elif kind == "RUB":
+                out[:, iv] = np.arctan2(
+                    q0[:, iq] * q1[:, iq + 1] - q0[:, iq + 1] * q1[:, iq],
+                    q0[:, iq] * q1[:, iq] + q0[:, iq + 1] * q1[:, iq + 1],
+                )
+            else:
+                out[:, iv] = q1[:, iq] - q0[:, iq]
+        return out
+
+    # ------------------------------------------------------------------ loops and task
+    def evaluate(self, qs: np.ndarray, targets: np.ndarray | None = None) -> Evaluation:
+        """Loop and task Jacobians at N configurations; with targets (N, m), also the IK
+        residual ``F``, its Jacobian ``A`` (as :class:`~pkmtorque.kinematics.system.
+        KinematicSystem` of kind ``ik`` has them) and the poses."""
+        n = qs.shape[0]
+        rot, pos = self.forward(qs)
+        jc = np.zeros((n, self.nc, self.nv))
+        res = []
+        row = 0
+        for lp in self.loops:
+            fa, fb = self.frame(rot, pos, lp.fid_a), self.frame(rot, pos, lp.fid_b)
+            cols, d = self._difference(fa, fb)
+            r = lp.residual(fa.r, fa.p, fb.r, fb.p)
+            if lp.rotation_is_log:  # NaN where the log is ill-conditioned (callers fall back)
+                near = np.linalg.norm(r[:, 3:], axis=1) > np.pi - lie.NEAR_PI
+                r = np.where(near[:, None], np.nan, r)
+            res.append(r)
+            jc[:, row : row + lp.size, cols] = lp.jacobian(fa.r, fb.r, d)
+            row += lp.size
+        if self.task is None:
+            return Evaluation(jc, np.zeros((n, 0, self.nv)))
+        frames = [self.frame(rot, pos, fid) for fid in self.task.fids]
+        j6 = [self.dense(f.cols, f.jac) for f in frames]
+        je = self.task.twist_rows(j6)
+        if targets is None:
+            return Evaluation(jc, je)
+        pose = self.task.pose([(f.r, f.p) for f in frames])
+        err, tj = self.task.error([(f.r, f.p, j) for f, j in zip(frames, j6)], targets)
+        for block, sl in zip(self.task.blocks, self.task.slices):
+            if block.full_rotation:
+                e = err[:, sl][:, block.angular]
+                near = np.linalg.norm(e, axis=1) > np.pi - lie.NEAR_PI
+                err[near, sl] = np.nan
+        f = np.concatenate(res + [err], axis=1)
+        a = np.concatenate([jc, tj], axis=1)
+        return Evaluation(jc, je, f, a, pose)
+
+    def jacobians(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Loop Jacobians (N, nc, nv) and task rows of the end-effector Jacobian (N, m, nv)."""
+        ev = self.evaluate(qs)
+        return ev.jc, ev.je
