@@ -1,9 +1,11 @@
 """Torque distribution for redundantly actuated mechanisms: solve ``j @ tau = w``.
 
-Pure linear algebra (numpy/scipy); no kinematics. Entry point :func:`distribute`; methods live
-in :data:`METHODS`, one module each. A new method is a module in this package defining a
-function decorated with :func:`register_method`; modules are discovered on import, so adding a
-method touches that one module only.
+Pure linear algebra (numpy/scipy); no kinematics. Entry point :func:`distribute`; every method
+has one :class:`MethodRecord` in :data:`METHODS` (solver, fast single-call path, whether it
+uses a square sub-matrix or honours bounds, its label, colour and line style), registered by
+its own module. A new method is a module in this package that registers its record
+(:func:`register` or the :func:`register_method` decorator); method modules are discovered on
+import, so adding a method touches that one module only.
 """
 
 from __future__ import annotations
@@ -11,31 +13,31 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from .core import (
-    METHODS,
-    Distribution,
-    MethodResult,
-    Problem,
-    distribute,
-    register_method,
-    validate,
-)
+from .core import Distribution, MethodResult, Problem, distribute, validate
 from .minmax import minmax
 from .minnorm import minnorm, weighted
 from .nonredundant import nonredundant
 from .nullspace import nullspace
+from .registry import METHODS, MethodRecord, method, record_field, register, register_method
 
-# discover further method modules (private helpers start with "_")
+# the modules of the package that are not methods (private helpers start with "_")
+_INFRASTRUCTURE = ("core", "registry")
+
+# discover further method modules
 for _mod in pkgutil.iter_modules(__path__):
-    if not _mod.name.startswith("_") and _mod.name != "core":
+    if not _mod.name.startswith("_") and _mod.name not in _INFRASTRUCTURE:
         importlib.import_module(f"{__name__}.{_mod.name}")
 
 __all__ = [
     "METHODS",
+    "MethodRecord",
     "Distribution",
     "MethodResult",
     "Problem",
     "distribute",
+    "method",
+    "record_field",
+    "register",
     "register_method",
     "validate",
     "minmax",

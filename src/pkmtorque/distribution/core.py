@@ -1,34 +1,35 @@
-"""Torque-distribution core: the result type, input validation, the method registry.
+"""Torque-distribution core: the result type, input validation, dispatch.
 
 Notation (Choi, Seo & Lee, Eq. (1)): ``w = j @ tau`` with ``j`` the (m, n) actuation matrix,
 ``w`` the (m,) task wrench [N, N·m], ``tau`` the (n,) actuator efforts [N·m for revolute, N
 for prismatic actuators]; ``r = n - m >= 0`` is the degree of redundancy. Every array may carry
 a leading batch axis of N configurations.
 
-A method is a function ``solve(problem: Problem) -> MethodResult`` registered under a name with
-:func:`register_method`; :func:`distribute` validates the inputs once, dispatches and assembles
-the :class:`Distribution` (residual, peak, objective, bound violation are computed here, from
-the returned ``tau``, identically for every method). A method's optional ``single`` hook
-serves small unbatched calls without the validation and batching overhead.
+A method is a function ``solve(problem: Problem) -> MethodResult`` with its record in
+:mod:`pkmtorque.distribution.registry`; :func:`distribute` validates the inputs once,
+dispatches and assembles the :class:`Distribution` (residual, peak, objective, bound violation
+are computed here, from the returned ``tau``, identically for every method). A record's optional
+``single`` fast path serves small unbatched calls without the validation and batching overhead.
 """
 
 from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from pkmtorque.errors import InfeasibleError, InputError, NameNotFound, ShapeError
 
+from .registry import METHODS, MethodRecord
+from .registry import method as method_record
+
 __all__ = [
     "Distribution",
     "MethodResult",
     "Problem",
-    "METHODS",
-    "register_method",
     "distribute",
     "validate",
 ]
@@ -324,45 +325,6 @@ class MethodResult:
     violation: np.ndarray | None = None
 
 
-Solver = Callable[[Problem], MethodResult]
-
-#: Registry: method name -> solver function. Populated by :func:`register_method`.
-METHODS: dict[str, Solver] = {}
-
-
-def register_method(
-    name: str, *, enforces_bounds: bool = False, uses_drop: bool = False
-) -> Callable[[Solver], Solver]:
-    """Register a distribution method under ``name`` (a decorator).
-
-    Args:
-        name: the name users pass as ``method=``.
-        enforces_bounds: whether the method keeps tau within ``lower``/``upper``; the others
-            only report the violation.
-        uses_drop: whether the method honours ``drop`` (others reject it).
-
-    Returns:
-        The decorator; it records ``name``, ``enforces_bounds`` and ``uses_drop`` on the
-        function.
-
-    A solver may also carry an attribute ``single(j, w, weights, tol)``: a fast path for one
-    unbatched configuration without bounds or ``drop`` (plain float64 arrays, weights None or
-    an array). It returns ``(tau, lower_bound, unique)`` or None to defer to the
-    general route, and must itself decline inputs it cannot handle (non-finite, singular).
-    """
-
-    def deco(fn: Solver) -> Solver:
-        if name in METHODS and METHODS[name] is not fn:
-            raise ValueError(f"distribution method {name!r} is already registered")
-        fn.method_name = name  # type: ignore[attr-defined]
-        fn.enforces_bounds = enforces_bounds  # type: ignore[attr-defined]
-        fn.uses_drop = uses_drop  # type: ignore[attr-defined]
-        METHODS[name] = fn
-        return fn
-
-    return deco
-
-
 # --------------------------------------------------------------------------------------------
 # validation
 
@@ -542,17 +504,6 @@ def validate(
 # dispatch and assembly
 
 
-def _lookup(method: str) -> Solver:
-    if not isinstance(method, str):
-        raise InputError(f"method must be a name, got {method!r}")
-    if not METHODS:  # pragma: no cover - the package __init__ registers the built-ins
-        from pkmtorque import distribution  # noqa: F401
-    try:
-        return METHODS[method]
-    except KeyError:
-        raise NameNotFound("method", method, list(METHODS)) from None
-
-
 def _rowmax(x: np.ndarray) -> np.ndarray:
     """``x.max(axis=1, initial=0)`` for (N, k); a column loop is ~20x faster for small k."""
     N, k = x.shape
@@ -619,13 +570,13 @@ def _assemble(p: Problem, res: MethodResult, method: str) -> Distribution:
     )
 
 
-def _raise_infeasible(p: Problem, d: Distribution, solver: Solver) -> None:
+def _raise_infeasible(p: Problem, d: Distribution, record: MethodRecord) -> None:
     feas = np.atleast_1d(d.feasible)
     if feas.all():
         return
     k = int(np.argmin(feas))
     viol = float(np.atleast_1d(d.violation)[k])
-    if getattr(solver, "enforces_bounds", False):
+    if record.bounds:
         msg = (
             f"no torque distribution satisfies the bounds{p.at(k)}: the smallest achievable "
             f"violation is {viol:.6g} [N·m or N]"
@@ -662,12 +613,13 @@ def distribute(
             (square sub-matrix, dropped actuators idle), ``"minnorm"`` (pseudo-inverse),
             ``"weighted"`` (minimum weighted 2-norm).
         lower: lower bounds on tau, scalar or (n,) [N·m or N]; -inf for none.
-        upper: upper bounds on tau, scalar or (n,); +inf for none. Only ``minmax`` enforces
-            bounds; the other methods report ``violation``/``feasible``.
+        upper: upper bounds on tau, scalar or (n,); +inf for none. Only methods whose record
+            has ``bounds`` (``minmax``) enforce them; the others report
+            ``violation``/``feasible``.
         weights: (n,) positive actuator ratings [N·m or N]: ``minmax`` minimises
             ``max |tau_i| / weights_i``, ``weighted`` minimises ``sum (tau_i / weights_i)**2``.
-        drop: for ``nonredundant``/``nullspace``: the r actuators to drop (indices, or names
-            from ``actuated``); default the last r.
+        drop: for the methods whose record has ``square`` (``nonredundant``, ``nullspace``):
+            the r actuators to drop (indices, or names from ``actuated``); default the last r.
         actuated: the n actuator names, used in messages and results.
         tol: relative tolerance of optimality and feasibility tests.
         raise_infeasible: raise :class:`InfeasibleError` instead of returning a result with
@@ -684,8 +636,8 @@ def distribute(
             sub-matrix singular (``kind="square"``); ``index`` names the batch sample.
         InfeasibleError: with ``raise_infeasible``, when the bounds cannot be met.
     """
-    solver = _lookup(method)
-    fast = getattr(solver, "single", None)
+    record = method_record(method)
+    fast = record.single
     if (
         fast is not None
         and lower is None
@@ -706,12 +658,12 @@ def distribute(
     p = validate(
         j, w, lower=lower, upper=upper, weights=weights, drop=drop, actuated=actuated, tol=tol
     )
-    if p.drop is not None and not getattr(solver, "uses_drop", False):
-        users = [k for k, f in METHODS.items() if getattr(f, "uses_drop", False)]
+    if p.drop is not None and not record.square:
+        users = [k for k, r in METHODS.items() if r.square]
         raise InputError(f"drop is used only by methods {users}, not {method!r}")
-    d = _assemble(p, solver(p), method)
+    d = _assemble(p, record.solve(p), method)
     if raise_infeasible:
-        _raise_infeasible(p, d, solver)
+        _raise_infeasible(p, d, record)
     return d
 
 

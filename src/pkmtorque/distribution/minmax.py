@@ -75,7 +75,8 @@ from ._linalg import (
     dual_bound,
     factor,
 )
-from .core import MethodResult, Problem, register_method
+from .core import MethodResult, Problem
+from .registry import MethodRecord, register
 
 __all__ = ["minmax"]
 
@@ -127,7 +128,6 @@ def _exponent(x: np.ndarray) -> np.ndarray:
     return np.frexp(x)[1]
 
 
-@register_method("minmax", enforces_bounds=True)
 def minmax(p: Problem) -> MethodResult:
     """Exact min-max distribution (see the module docstring).
 
@@ -795,4 +795,15 @@ def _gesdd(j):
     return _gesdd(j)
 
 
-minmax.single = _single_any  # type: ignore[attr-defined]
+register(
+    MethodRecord(
+        "minmax",
+        minmax,
+        single=_single_any,
+        bounds=True,
+        label="min-max",
+        color="#d62728",
+        linestyle="-",
+        description="exact minimum of the (weighted) peak max_i |tau_i|; bounds enforced",
+    )
+)

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._linalg import check_actuation, regular
-from .core import MethodResult, Problem, register_method
+from .core import MethodResult, Problem
+from .registry import register_method
 
 __all__ = ["minnorm", "weighted"]
 
@@ -30,7 +31,13 @@ def _pinv_solve(p: Problem, js: np.ndarray) -> np.ndarray:
     return np.einsum("kji,kj->ki", vt, np.einsum("kji,kj->ki", u, p.w) / sv)
 
 
-@register_method("minnorm")
+@register_method(
+    "minnorm",
+    label="minimum-norm",
+    color="#1f77b4",
+    linestyle="--",
+    description="pseudo-inverse: the minimum 2-norm tau (the paper's comparison)",
+)
 def minnorm(p: Problem) -> MethodResult:
     """tau = pinv(j) w, the least-squares-norm solution [N·m or N]."""
     if p.N == 0:
@@ -38,7 +45,13 @@ def minnorm(p: Problem) -> MethodResult:
     return MethodResult(_pinv_solve(p, p.j))
 
 
-@register_method("weighted")
+@register_method(
+    "weighted",
+    label="weighted minimum-norm",
+    color="#2ca02c",
+    linestyle="--",
+    description="minimum weighted 2-norm, sum (tau_i / weights_i)**2",
+)
 def weighted(p: Problem) -> MethodResult:
     """tau minimising sum (tau_i / weights_i)**2 s.t. j tau = w [N·m or N]."""
     if p.N == 0:

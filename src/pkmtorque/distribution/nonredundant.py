@@ -11,12 +11,20 @@ from __future__ import annotations
 import numpy as np
 
 from ._linalg import check_actuation, drop_keep, solve_square
-from .core import MethodResult, Problem, register_method
+from .core import MethodResult, Problem
+from .registry import register_method
 
 __all__ = ["nonredundant"]
 
 
-@register_method("nonredundant", uses_drop=True)
+@register_method(
+    "nonredundant",
+    square=True,
+    label="non-redundant",
+    color="#7f7f7f",
+    linestyle=":",
+    description="drop r actuators (default the last) and solve the square system",
+)
 def nonredundant(p: Problem) -> MethodResult:
     """tau[keep] = j[:, keep]^-1 w, tau[drop] = 0 [N·m or N]."""
     check_actuation(p)

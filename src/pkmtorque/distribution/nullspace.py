@@ -23,9 +23,10 @@ import numpy as np
 from pkmtorque.errors import InputError
 
 from ._linalg import check_actuation, drop_keep, solve_square
-from .core import MethodResult, Problem, register_method
+from .core import MethodResult, Problem
+from .registry import register_method
 
-__all__ = ["nullspace", "rref_null_vector"]
+__all__ = ["nullspace", "particular_and_null", "best_coefficient", "rref_null_vector"]
 
 
 def rref_null_vector(j: np.ndarray, order: list[int]) -> np.ndarray:
@@ -56,22 +57,43 @@ def rref_null_vector(j: np.ndarray, order: list[int]) -> np.ndarray:
     return x
 
 
-@register_method("nullspace", uses_drop=True)
-def nullspace(p: Problem) -> MethodResult:
-    """The paper's particular + null-space solution with vertex search over c."""
-    if p.r != 1:
-        raise InputError(
-            f"method 'nullspace' (Choi, Seo & Lee) handles one redundant actuator, r = 1; j is "
-            f"{p.m} x {p.n} (r = {p.r}); use method='minmax' for any r"
-        )
-    if p.N == 0:
-        return MethodResult(np.zeros((0, p.n)))
+def particular_and_null(p: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """The two parts of ``tau(c) = tau_p + c tau_n`` (Eq. (3)), per sample.
+
+    Args:
+        p: the validated problem, r = 1.
+
+    Returns:
+        ``tau_p`` (N, n): the particular solution, zero at the dropped actuator (Eq. (4),
+        (10)) [N·m or N]; ``tau_n`` (N, n): the null vector, 1 at the dropped actuator
+        (Eq. (5), (11)), so that ``c`` is the dropped actuator's effort.
+
+    Raises:
+        SingularityError: j rank-deficient (``kind="actuation"``) or the square sub-matrix
+            without the dropped actuator singular (``kind="square"``).
+    """
     check_actuation(p)
     drop, keep = drop_keep(p)
     tp = np.zeros((p.N, p.n))
     tp[:, list(keep)] = solve_square(p, keep, drop)
     tn = rref_null_vector(p.j, list(keep) + list(drop))
+    return tp, tn
 
+
+def best_coefficient(p: Problem, tp: np.ndarray, tn: np.ndarray) -> np.ndarray:
+    """The vertex search: the c minimising ``max_i |tp_i + c tn_i| / weights_i``, per sample.
+
+    The objective is piecewise linear and convex in c, so its minimum is at a vertex: a
+    crossing ``tau_i(c) = +-tau_k(c)`` or a zero ``tau_i(c) = 0`` (Fig. 4). Every one is
+    evaluated and the best taken; ties go to the smallest 2-norm of tau.
+
+    Args:
+        p: the problem (its weights, if any).
+        tp, tn: (N, n) from :func:`particular_and_null`.
+
+    Returns:
+        (N,) the optimal coefficients [N·m or N].
+    """
     s = p.s
     al, be = tp / s, tn / s  # |tau_i(c)| / s_i = |al_i + be_i c|
     iu, ku = np.triu_indices(p.n, 1)
@@ -91,5 +113,26 @@ def nullspace(p: Problem) -> MethodResult:
     best = obj.min(axis=1, keepdims=True)
     norm = np.where(obj <= best * (1 + 1e-12), np.einsum("kci,kci->kc", taus, taus), np.inf)
     pick = np.argmin(np.where(np.isfinite(norm), norm, np.inf), axis=1)
-    c = cands[np.arange(p.N), pick]
+    return cands[np.arange(len(cands)), pick]
+
+
+@register_method(
+    "nullspace",
+    square=True,
+    label="null-space (r = 1)",
+    color="#ff7f0e",
+    linestyle="-.",
+    description="the paper's particular + null-space solution, vertex search (r = 1)",
+)
+def nullspace(p: Problem) -> MethodResult:
+    """The paper's particular + null-space solution with vertex search over c."""
+    if p.r != 1:
+        raise InputError(
+            f"method 'nullspace' (Choi, Seo & Lee) handles one redundant actuator, r = 1; j is "
+            f"{p.m} x {p.n} (r = {p.r}); use method='minmax' for any r"
+        )
+    if p.N == 0:
+        return MethodResult(np.zeros((0, p.n)))
+    tp, tn = particular_and_null(p)
+    c = best_coefficient(p, tp, tn)
     return MethodResult(tp + c[:, None] * tn)
