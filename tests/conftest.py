@@ -22,6 +22,14 @@ def rrr2():
     return pk.load(URDF / "2rrr.yaml")
 
 
+@pytest.fixture(scope="session")
+def cases():
+    """The paper's three case studies (pkmtorque.studies.reproduce), run once."""
+    from pkmtorque import studies
+
+    return studies.reproduce()
+
+
 def write_mechanism(folder: Path, urdf_text: str, spec: dict, name: str = "mech") -> Path:
     """Write a URDF and its YAML sidecar into folder; returns the YAML path."""
     (folder / f"{name}.urdf").write_text(urdf_text)

@@ -424,7 +424,7 @@ def test_undefined_method_row(capsys, monkeypatch):
     def fake(j, w, method, **kw):
         if method == "nonredundant":
             raise SingularityError(
-                "the square sub-matrix is singular at sample 2. Use minmax", "square", 0.0, 2
+                "the square sub-matrix of j is singular at sample 2. Use minmax", "square", 0.0, 2
             )
         return real(j, w, method, **kw)
 
@@ -432,7 +432,7 @@ def test_undefined_method_row(capsys, monkeypatch):
     code, out, _ = run(["trajectory", "2rrr", *CIRCLE, "--samples", "6"], capsys)
     assert code == 0
     assert "undefined" in out
-    assert "non-redundant left out: the square sub-matrix is singular at sample 2" in out
+    assert "non-redundant left out: the square sub-matrix of j is singular at sample 2" in out
     code, out, _ = run(["trajectory", "2rrr", *CIRCLE, "--samples", "6", "--json"], capsys)
     data = json.loads(out)
     assert "nonredundant" not in data["max_abs"] and "nonredundant" in data["skipped"]

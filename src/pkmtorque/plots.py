@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .distribution import METHODS, record_field
 from .fileio import write_atomic
 
 if TYPE_CHECKING:
@@ -50,15 +51,10 @@ __all__ = [
 #: the figure file formats, by file suffix
 FIGURE_FORMATS = ("png", "pdf", "svg")
 
-#: a fixed colour per method, the same in every figure
-METHOD_COLORS = {
-    "nonredundant": "#7f7f7f",
-    "minnorm": "#1f77b4",
-    "minmax": "#d62728",
-    "nullspace": "#ff7f0e",
-    "weighted": "#2ca02c",
-}
-_STYLES = {"nonredundant": ":", "minnorm": "--", "minmax": "-", "nullspace": "-.", "weighted": "--"}
+#: a fixed colour per method, the same in every figure: a live view of the method records'
+#: colours (:class:`pkmtorque.distribution.MethodRecord`)
+METHOD_COLORS = record_field("color")
+#: the colours of actuators, and of methods without a colour of their own
 _ACTUATOR_COLORS = (
     "#1f77b4",
     "#d62728",
@@ -74,14 +70,26 @@ _ACTUATOR_COLORS = (
 _DPI = 120
 
 
-def _label(method: str) -> str:
-    from .studies import METHOD_LABELS
+def _record(method: str):
+    """The method's record (label, colour, line style), or ``None`` for an unknown name."""
+    return METHODS.get(method)
 
-    return METHOD_LABELS.get(method, method)
+
+def _label(method: str) -> str:
+    rec = _record(method)
+    return rec.label if rec is not None else method
 
 
 def _color(method: str, k: int) -> str:
-    return METHOD_COLORS.get(method, _ACTUATOR_COLORS[k % len(_ACTUATOR_COLORS)])
+    rec = _record(method)
+    if rec is not None and rec.color is not None:
+        return rec.color
+    return _ACTUATOR_COLORS[k % len(_ACTUATOR_COLORS)]
+
+
+def _linestyle(method: str) -> str:
+    rec = _record(method)
+    return rec.linestyle if rec is not None else "-"
 
 
 def _new_figure(width: float, height: float) -> Figure:
@@ -273,7 +281,7 @@ def figure_profiles(
                 x,
                 y,
                 color=_color(m, k),
-                ls=_STYLES.get(m, "-"),
+                ls=_linestyle(m),
                 lw=1.6,
                 label=_label(m) if i == 0 else None,
             )

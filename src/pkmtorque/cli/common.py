@@ -26,6 +26,7 @@ __all__ = [
     "jsonable",
     "guard_outputs",
     "mechanism_inputs",
+    "methods_help",
 ]
 
 
@@ -208,3 +209,20 @@ def mechanism_inputs(mech) -> list[Path]:
     if spec is None:
         return []
     return [p for p in (spec.path, spec.model_file) if p is not None]
+
+
+def methods_help() -> str:
+    """The valid distribution methods for an option's help, read from their records."""
+    from ..distribution import METHODS
+
+    def listed(names: list[str]) -> str:
+        return " and ".join(names) if len(names) < 3 else ", ".join(names)
+
+    bounded = [n for n, r in METHODS.items() if r.bounds]
+    square = [n for n, r in METHODS.items() if r.square]
+    text = f"valid: {', '.join(METHODS)}"
+    if bounded:
+        text += f"; the limits are enforced by {listed(bounded)} only"
+    if square:
+        text += f"; {listed(square)} need a regular square sub-matrix of j"
+    return text

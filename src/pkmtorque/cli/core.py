@@ -13,6 +13,7 @@ from .common import (
     emit_json,
     format_table,
     load_mechanism,
+    methods_help,
     parse_pose,
     parse_vector,
 )
@@ -81,7 +82,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="wrench on the end-effector in the task's components "
         "(e.g. fx,fy,mz for x,y,rz) [N, N·m]",
     )
-    p.add_argument("--method", default="minmax", help="distribution method (default minmax)")
+    p.add_argument(
+        "--method",
+        default="minmax",
+        metavar="NAME",
+        help=f"distribution method (default minmax; {methods_help()})",
+    )
     p.add_argument(
         "--limits",
         metavar="L",
@@ -263,6 +269,7 @@ def parse_limits(text: str, n: int, names) -> tuple[np.ndarray, np.ndarray]:
 
 def cmd_distribute(args) -> int:
     from ..distribution import distribute
+    from .studies import option_names
 
     mech = load_mechanism(args)
     q, pose = _configuration(mech, args.pose)
@@ -273,14 +280,15 @@ def cmd_distribute(args) -> int:
     else:
         lo, hi = mech.bounds()
     bounded = bool(np.any(np.isfinite(lo)) or np.any(np.isfinite(hi)))
-    d = distribute(
-        j,
-        w,
-        args.method,
-        lower=lo if bounded else None,
-        upper=hi if bounded else None,
-        actuated=list(mech.actuated),
-    )
+    with option_names("--method"):
+        d = distribute(
+            j,
+            w,
+            args.method,
+            lower=lo if bounded else None,
+            upper=hi if bounded else None,
+            actuated=list(mech.actuated),
+        )
     if not np.all(np.isfinite(d.tau)):
         raise InputError(
             f"--wrench: {args.wrench} is beyond what can be distributed in floating point "

@@ -30,6 +30,7 @@ from .common import (
     guard_outputs,
     load_mechanism,
     mechanism_inputs,
+    methods_help,
     parse_vector,
     write_atomic,
 )
@@ -156,7 +157,7 @@ def _path_args(p: argparse.ArgumentParser) -> None:
         "--methods",
         default="nonredundant,minnorm,minmax",
         metavar="M1,M2,...",
-        help="distribution methods (default nonredundant,minnorm,minmax)",
+        help=f"distribution methods (default nonredundant,minnorm,minmax; {methods_help()})",
     )
 
 
@@ -344,9 +345,15 @@ def _fmt_wrench(st) -> str:
     return ", ".join(f"{c} = {v:g} {units[c[0]]}" for c, v in zip(st.wrench_components, w))
 
 
-def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rates=None) -> str:
-    from ..studies import METHOD_LABELS
+def _label(method: str) -> str:
+    """How the paper names a method (its record's label)."""
+    from ..distribution import METHODS
 
+    rec = METHODS.get(method)
+    return rec.label if rec is not None else method
+
+
+def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rates=None) -> str:
     header = ["method", f"max |tau| [{unit}]"]
     if paper is not None:
         header.append(f"paper [{unit}]")
@@ -357,7 +364,7 @@ def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rat
     header += [f"{a} [{unit}]" for a in st.actuated] + ["at sample"]
     rows = []
     for m in st.methods:
-        label = METHOD_LABELS.get(m, m)
+        label = _label(m)
         if m not in st.tau:
             row = [label, "undefined"]
             if paper is not None:
@@ -377,7 +384,7 @@ def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rat
         rows.append(row)
     text = format_table(rows, header)
     for m, why in st.skipped.items():
-        text += f"\n{METHOD_LABELS.get(m, m)} left out: {why}"
+        text += f"\n{_label(m)} left out: {why}"
     if st.lower is not None:
         flags = ", ".join(f"{m} {'within' if ok else 'OUTSIDE'}" for m, ok in st.feasible.items())
         text += f"\nlimits: {flags}"
@@ -542,7 +549,7 @@ def cmd_trajectory(args) -> int:
 def cmd_reproduce(args) -> int:
     from ..mechanism import bundled_dir
     from ..progress import make_progress
-    from ..studies import CASES, METHOD_LABELS, reproduce
+    from ..studies import CASES, reproduce
 
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     if not cases:
@@ -582,7 +589,7 @@ def cmd_reproduce(args) -> int:
         return 0
     for r, written in zip(results, figures):
         st = r.study
-        ref = METHOD_LABELS.get(r.rate_reference, r.rate_reference)
+        ref = _label(r.rate_reference)
         head = f"Table {r.table}: " if r.table else ""
         print(f"{head}{r.name}, {st.info.get('description', '')}")
         print(
@@ -604,7 +611,6 @@ def cmd_reproduce(args) -> int:
 
 def cmd_report(args) -> int:
     from ..progress import make_progress
-    from ..studies import METHOD_LABELS
 
     methods = _methods(args.methods)
     mech = load_mechanism(args)
@@ -636,7 +642,7 @@ def cmd_report(args) -> int:
         emit_json(out)
     else:
         print(f"{st.name}: {path.describe()}")
-        print(f"wrench {_fmt_wrench(st)}; rates in % of {METHOD_LABELS.get(ref, ref)}")
+        print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
         if written:
             print("figures: " + ", ".join(written.values()))

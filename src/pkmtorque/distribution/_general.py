@@ -29,7 +29,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog, nnls
+
+# scipy.optimize is imported where it is used: it costs ~0.5 s, which every command-line call
+# would pay (the command line reads the method registry to build its help)
 
 _HIGHS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 _FACE_RTOL = 1e-12
@@ -76,6 +78,8 @@ def _ldp(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     E = np.vstack([G.T, h[None, :]])
     f = np.zeros(r + 1)
     f[r] = 1.0
+    from scipy.optimize import nnls
+
     u, _ = nnls(E, f, maxiter=50 * E.shape[1])
     rho = E @ u - f
     if not -rho[r] > 1e-13:
@@ -107,6 +111,8 @@ def _positively_spanning(B: np.ndarray) -> bool:
     if np.linalg.matrix_rank(Bn, tol=1e-9) < r:
         return False
     # a combination with all coefficients >= 1 summing to zero: lambda = 1 + u, u >= 0
+    from scipy.optimize import nnls
+
     _, res = nnls(Bn.T, -Bn.sum(axis=0), maxiter=50 * Bn.shape[0])
     return res <= 1e-9 * Bn.shape[0]
 
@@ -121,6 +127,8 @@ def solve_one(j, w, lo, hi, s, has_bounds: bool) -> OneResult:
         s: (n,) positive weights.
         has_bounds: whether any bound is finite.
     """
+    from scipy.optimize import linprog
+
     m, n = j.shape
     r = n - m
     u, sv, vt = np.linalg.svd(j)
