@@ -401,9 +401,10 @@ def run_path(
         st.feasible[method] = bool(np.all(d.feasible)) if bounded else None
     if not st.tau:
         reasons = "; ".join(f"{m}: {r}" for m, r in st.skipped.items())
+        free = ", ".join(n for n, r in distribution.METHODS.items() if not r.square)
         raise SingularityError(
             f"no method asked for is defined on this path ({reasons}); "
-            "minmax and minnorm need no square sub-matrix",
+            f"{free} need no square sub-matrix",
             "square",
             0.0,
         )
