@@ -92,7 +92,8 @@ def log3(r: np.ndarray, near_pi_nan: bool = False) -> np.ndarray:
         if near_pi_nan:
             out = np.where(near[..., None], np.nan, out)
         else:
-            out = np.where(near[..., None], _log3_near_pi(r, theta, vee), out)
+            with np.errstate(invalid="ignore", divide="ignore"):  # (the far samples' lanes)
+                out = np.where(near[..., None], _log3_near_pi(r, theta, vee), out)
     return out
 
 
