@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 import pkmtorque as pk
 from pkmtorque.cli import main
 from pkmtorque.errors import InputError, MechanismFileError, NameNotFound
-from pkmtorque.importers import read_any
-from pkmtorque.importers.gepetto import parse_gepetto
-from pkmtorque.importers.mjcf import build_mjcf_tree, read_mjcf
+from pkmtorque.spec import read_any
+from pkmtorque.spec.gepetto import parse_gepetto
+from pkmtorque.spec.mjcf import build_mjcf_tree, read_mjcf
 
 HERE = Path(__file__).resolve().parent
 URDF_DIR = HERE.parent / "urdf"

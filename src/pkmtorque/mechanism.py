@@ -27,28 +27,19 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .description import TASK_COORDINATES, MechanismSpec, parse_task
 from .errors import (
     InputError,
     KinematicsError,
-    MechanismFileError,
     NameNotFound,
     ShapeError,
     SingularityError,
     as_float_array,
 )
+from .joints import config_to_mapping, joint_id, joint_value, unit_blocks
 from .loops import LoopConstraint
-from .model import (
-    add_frames,
-    build_tree,
-    config_from_mapping,
-    config_to_mapping,
-    frame_id,
-    joint_id,
-    joint_value,
-    make_loops,
-    unit_blocks,
-)
+from .model import add_frames, build_tree, config_from_mapping, frame_id, make_loops
+from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
+from .spec.mjcf import build_mjcf_tree
 
 __all__ = [
     "Mechanism",
@@ -57,9 +48,6 @@ __all__ = [
     "load",
     "square_rows",
     "singularity_error",
-    "bundled_dir",
-    "bundled_names",
-    "resolve_path",
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -273,8 +261,6 @@ class Mechanism:
             task: override (or supply) the task coordinates.
         """
         if spec.model_format == "mjcf":
-            from .importers.mjcf import build_mjcf_tree
-
             model = build_mjcf_tree(spec.model_file)
         else:
             model = build_tree(spec.model_file, spec.model_format)
@@ -911,45 +897,5 @@ def load(
     Raises:
         MechanismFileError, NameNotFound, AssemblyError: with one-line messages.
     """
-    from .importers import read_any
-
     spec = read_any(resolve_path(path))
     return Mechanism.from_spec(spec, end_effector=end_effector, task=task)
-
-
-def bundled_dir() -> Path:
-    """The folder of the bundled mechanisms (``urdf/`` in the source tree)."""
-    from . import models
-
-    return Path(models.__file__).resolve().parent
-
-
-def bundled_names() -> list[str]:
-    return sorted(p.stem for p in bundled_dir().glob("*.yaml"))
-
-
-def resolve_path(path: str | Path) -> Path:
-    """A file path, or a bundled mechanism's YAML for a bare name like ``2rrr``."""
-    if not isinstance(path, (str, Path)):
-        raise MechanismFileError(repr(path), "expected a file path or a bundled name")
-    if str(path).strip() == "":
-        raise MechanismFileError(
-            "''",
-            "empty file name: give a mechanism file or a bundled name "
-            f"({', '.join(bundled_names())})",
-        )
-    p = Path(path)
-    if p.is_dir():
-        found = sorted(x.name for x in p.glob("*.yaml")) + sorted(x.name for x in p.glob("*.xml"))
-        hint = f" (it holds {', '.join(found[:6])})" if found else ""
-        raise MechanismFileError(p, f"is a folder: give the mechanism's YAML or MJCF file{hint}")
-    if p.exists():
-        return p
-    if p.suffix == "" and p.parent == Path("."):
-        cand = bundled_dir() / f"{p.name}.yaml"
-        if cand.exists():
-            return cand
-        raise MechanismFileError(
-            p, f"no such file, nor a bundled mechanism (bundled: {', '.join(bundled_names())})"
-        )
-    raise MechanismFileError(p, "no such file")

@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from .description import TASK_COORDINATES, parse_task
 from .errors import InputError, NameNotFound, ShapeError
 from .fileio import write_atomic
+from .spec.schema import TASK_COORDINATES, parse_task
 
 __all__ = [
     "Path",

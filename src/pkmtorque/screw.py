@@ -24,8 +24,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .description import TASK_COORDINATES
 from .errors import InputError, KinematicsError, SingularityError
+from .spec.schema import TASK_COORDINATES
 
 if TYPE_CHECKING:
     from .mechanism import Mechanism

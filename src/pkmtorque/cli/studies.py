@@ -540,8 +540,8 @@ def cmd_trajectory(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from ..mechanism import bundled_dir
     from ..progress import make_progress
+    from ..spec.bundled import bundled_dir
     from ..studies import CASES, METHOD_LABELS, reproduce
 
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]

@@ -40,9 +40,9 @@ from xml.parsers import expat
 import numpy as np
 import pinocchio as pin
 
-from ..description import FrameDecl, LoopSpec, MechanismSpec
 from ..errors import MechanismFileError, NameNotFound
-from ..model import config_to_mapping
+from ..joints import config_to_mapping, joint_names
+from .schema import FrameDecl, LoopSpec, MechanismSpec
 
 __all__ = ["read_mjcf", "build_mjcf_tree", "EQUALITY_LOOPS"]
 
@@ -101,25 +101,33 @@ class _Xml:
     def line(self, el: ET.Element) -> int | None:
         return self._lines.get(el)
 
-    def error(self, el: ET.Element, message: str) -> MechanismFileError:
-        return MechanismFileError(self.path, message, self.line(el))
+    def error(self, el: ET.Element, message: str, **fields) -> MechanismFileError:
+        """An error about an element, at its line (``key=``, ``value=``: the error's fields)."""
+        return MechanismFileError(self.path, message, self.line(el), **fields)
 
-    def where(self, el: ET.Element, what: str) -> str:
-        """A location prefix for NameNotFound: ``file:line: what``."""
+    def location(self, el: ET.Element) -> str:
+        """Where an element is: ``file:line`` (``file`` when the line is unknown)."""
         line = self.line(el)
-        return f"{self.path}:{line}: {what}" if line is not None else f"{self.path}: {what}"
+        return f"{self.path}:{line}" if line is not None else str(self.path)
 
     def numbers(self, el: ET.Element, attr: str, n: int, default: str | None = None) -> np.ndarray:
         """A whitespace-separated vector attribute of exactly n finite numbers."""
         text = el.get(attr, default)
         if text is None:
-            raise self.error(el, f"<{el.tag}>: missing '{attr}' ({n} numbers)")
+            raise self.error(el, f"missing '{attr}' ({n} numbers)", key=f"<{el.tag}>")
         try:
             vals = np.array([float(v) for v in text.split()])
         except ValueError:
-            raise self.error(el, f"<{el.tag}> {attr}: expected {n} numbers, got '{text}'") from None
+            raise self.error(
+                el, f"expected {n} numbers, got '{text}'", key=f"<{el.tag}> {attr}", value=text
+            ) from None
         if vals.size != n or not np.all(np.isfinite(vals)):
-            raise self.error(el, f"<{el.tag}> {attr}: expected {n} finite numbers, got '{text}'")
+            raise self.error(
+                el,
+                f"expected {n} finite numbers, got '{text}'",
+                key=f"<{el.tag}> {attr}",
+                value=text,
+            )
         return vals
 
     def local_pose(self, el: ET.Element) -> pin.SE3:
@@ -351,13 +359,17 @@ class _Loops:
         """(frame name, frame id) of a body attribute; the world is ``universe``."""
         name = el.get(attr, default)
         if name is None:
-            raise self.xml.error(el, f"<{el.tag}>: missing '{attr}' (a body name)")
+            raise self.xml.error(el, f"missing '{attr}' (a body name)", key=f"<{el.tag}>")
         if name == "world":
             return "universe", self.model.getFrameId("universe")
         if not self.model.existFrame(name, _BODY):
             bodies = [f.name for f in self.model.frames if f.type == _BODY]
             raise NameNotFound(
-                "body", name, ["world", *bodies], self.xml.where(el, f"<{el.tag}> {attr}")
+                "body",
+                name,
+                ["world", *bodies],
+                key=f"<{el.tag}> {attr}",
+                location=self.xml.location(el),
             )
         return name, self.model.getFrameId(name, _BODY)
 
@@ -365,11 +377,15 @@ class _Loops:
         name = el.get(attr)
         if name is None:
             raise self.xml.error(
-                el, f"<{el.tag}>: '{attr}' is missing (give site1 and site2, or body1 and body2)"
+                el,
+                f"'{attr}' is missing (give site1 and site2, or body1 and body2)",
+                key=f"<{el.tag}>",
             )
         if not self.model.existFrame(name, _OP):
             sites = [s.get("name") for s in self.xml.worldbody.iter("site") if s.get("name")]
-            raise NameNotFound("site", name, sites, self.xml.where(el, f"<{el.tag}> {attr}"))
+            raise NameNotFound(
+                "site", name, sites, key=f"<{el.tag}> {attr}", location=self.xml.location(el)
+            )
         return name
 
     def fresh(self, name: str) -> str:
@@ -388,13 +404,15 @@ class _Loops:
         if el.get("site1") is not None or el.get("site2") is not None:
             a, b = self.site(el, "site1"), self.site(el, "site2")
             if a == b:
-                raise self.xml.error(el, f"<{el.tag}>: site1 and site2 are both '{a}'")
+                raise self.xml.error(el, f"site1 and site2 are both '{a}'", key=f"<{el.tag}>")
             return a, b
         b1, f1 = self.body(el, "body1")
         b2, f2 = self.body(el, "body2", "world")
         if b1 == b2:
             raise self.xml.error(
-                el, f"<{el.tag}>: body1 and body2 are both '{b1}': the constraint joins two bodies"
+                el,
+                f"body1 and body2 are both '{b1}': the constraint joins two bodies",
+                key=f"<{el.tag}>",
             )
         o1, o2 = self.placement(f1), self.placement(f2)
         if el.tag == "connect":
@@ -479,7 +497,7 @@ def read_mjcf(path: str | Path) -> MechanismSpec:
             continue
         lname = el.get("name") or f"{el.tag}{counts[el.tag]}"
         if lname in seen:
-            raise xml.error(el, f"<{el.tag}>: equality '{lname}' is named twice")
+            raise xml.error(el, f"equality '{lname}' is named twice", key=f"<{el.tag}>")
         seen.add(lname)
         n_frames = len(loops_b.frames)
         frames = loops_b.loop(el, lname)
@@ -519,10 +537,17 @@ def read_mjcf(path: str | Path) -> MechanismSpec:
                     "which Pinocchio merges into one composite joint a motor "
                     "cannot drive; give the joint a body of its own",
                 )
-            names = [n for n in model.names[1:]]
-            raise NameNotFound("joint", joint, names, xml.where(el, f"<{el.tag}> joint"))
+            raise NameNotFound(
+                "joint",
+                joint,
+                joint_names(model),
+                key=f"<{el.tag}> joint",
+                location=xml.location(el),
+            )
         if joint in actuated:
-            raise xml.error(el, f"<{el.tag}>: joint '{joint}' is actuated twice")
+            raise xml.error(
+                el, f"joint '{joint}' is actuated twice", key=f"<{el.tag}>", value=joint
+            )
         k = len(actuated)
         actuated.append(joint)
         locate(f"actuated[{k}]", f'<{el.tag} joint="{joint}">', el)

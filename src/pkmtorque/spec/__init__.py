@@ -1,0 +1,93 @@
+"""The file formats: every kind of mechanism file, read into one :class:`MechanismSpec`.
+
+- :mod:`.schema`: the dataclasses (:class:`MechanismSpec`, loops, frames, end-effector) and
+  the task coordinates; a spec locates its own errors at ``file:line``.
+- :mod:`.yaml_io`: the safe YAML reader that remembers the line of every key.
+- :mod:`.parse` and :mod:`.sections`: the pkmtorque YAML, validated section by section.
+- :mod:`.gepetto`: Gepetto's ``robot.yaml`` (example-parallel-robots).
+- :mod:`.mjcf`: MJCF with ``<equality>`` loop closures (parsed through Pinocchio).
+- :mod:`.bundled`: the bundled mechanisms and bare names such as ``2rrr``.
+
+:func:`read_any` looks at a file and picks the reader. Nothing here builds a mechanism:
+:mod:`pkmtorque.model` turns a spec into a Pinocchio model.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import MechanismFileError
+from .bundled import bundled_dir, bundled_names, resolve_path
+from .gepetto import parse_gepetto
+from .mjcf import build_mjcf_tree, read_mjcf
+from .parse import load_spec, parse_spec
+from .schema import (
+    LOOP_TYPES,
+    TASK_COORDINATES,
+    EndEffectorSpec,
+    FrameDecl,
+    LoopSpec,
+    MechanismSpec,
+    parse_task,
+)
+from .yaml_io import line_map, read_yaml
+
+__all__ = [
+    "read_any",
+    "MechanismSpec",
+    "LoopSpec",
+    "FrameDecl",
+    "EndEffectorSpec",
+    "TASK_COORDINATES",
+    "LOOP_TYPES",
+    "parse_task",
+    "read_yaml",
+    "line_map",
+    "parse_spec",
+    "load_spec",
+    "parse_gepetto",
+    "read_mjcf",
+    "build_mjcf_tree",
+    "bundled_dir",
+    "bundled_names",
+    "resolve_path",
+]
+
+#: file suffixes read as YAML (pkmtorque's format, or Gepetto's) and as MJCF
+YAML_SUFFIXES = (".yaml", ".yml")
+MJCF_SUFFIXES = (".xml", ".mjcf")
+
+
+def read_any(path: str | Path) -> MechanismSpec:
+    """Read a mechanism file of any supported kind.
+
+    - ``*.yaml`` / ``*.yml`` with ``closed_loop``: Gepetto's convention (its URDF beside it,
+      ``robot.urdf`` or the one ``urdf:`` names).
+    - other ``*.yaml`` / ``*.yml``: the pkmtorque format.
+    - ``*.xml`` / ``*.mjcf``: MJCF with ``equality`` constraints.
+
+    Raises:
+        MechanismFileError: a URDF alone (it has no loops or actuators), an unknown suffix,
+            or whatever the chosen reader refuses.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in MJCF_SUFFIXES:
+        return read_mjcf(path)
+    if suffix == ".urdf":
+        raise MechanismFileError(
+            path,
+            "a URDF alone has no loops or actuators: give the YAML "
+            "sidecar that names it (urdf: robot.urdf)",
+        )
+    if suffix not in YAML_SUFFIXES:
+        raise MechanismFileError(
+            path,
+            f"unknown file kind '{suffix or '(none)'}' (valid: .yaml, .yml, .xml)",
+            value=suffix,
+            valid=[*YAML_SUFFIXES, *MJCF_SUFFIXES],
+        )
+    data = read_yaml(path)
+    if isinstance(data, dict) and "closed_loop" in data:
+        return parse_gepetto(data, path)
+    return parse_spec(data, path)

@@ -1,0 +1,219 @@
+"""Gepetto's closed-loop convention: ``robot.yaml`` beside ``robot.urdf``.
+
+The convention of Gepetto/example-parallel-robots::
+
+    closed_loop: [['closedloop1_A', 'closedloop1_B']]   # frame pairs that must coincide
+    type: ['6d']                                        # one per pair: 3d or 6d, any case
+    name_mot: ['mot1', 'mot2']                          # actuated joints
+
+``3d`` becomes a pkmtorque ``point`` loop (origins coincide), ``6d`` a ``frame`` loop
+(placements coincide). The spanning tree is ``robot.urdf`` in the same folder, or the file an
+optional ``urdf:`` key names. These files name no end-effector: pass one to
+:func:`pkmtorque.load` (``end_effector=``, ``task=``) or on the command line
+(``--end-effector FRAME --task ...``). The seed is the URDF's neutral configuration; the
+loops are closed from there by the usual assembly.
+
+Errors are one-line :class:`~pkmtorque.errors.MechanismFileError` messages that use the
+file's own keys (``closed_loop[0][1]``, ``name_mot[2]``, ``type[0]``), also for names the
+model builder resolves later (an unknown frame or motor joint raises
+:class:`~pkmtorque.errors.NameNotFound` located at ``robot.yaml:LINE: closed_loop[k][i]``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..errors import MechanismFileError, format_choices
+from .schema import LoopSpec, MechanismSpec
+from .yaml_io import line_map
+
+__all__ = ["GEPETTO_KEYS", "GEPETTO_TYPES", "parse_gepetto"]
+
+#: Keys a Gepetto ``robot.yaml`` may hold (``urdf`` and ``name`` are pkmtorque additions).
+GEPETTO_KEYS = ("closed_loop", "type", "name_mot", "joint_name", "joint_type", "urdf", "name")
+#: Gepetto constraint type words (compared case-insensitively) -> pkmtorque loop types.
+GEPETTO_TYPES = {"3d": "point", "6d": "frame"}
+
+
+class _Reader:
+    """One ``robot.yaml`` being read: its lines, and the map from pkmtorque's keys to the
+    file's own (names and lines) that the spec keeps for later messages."""
+
+    def __init__(self, data: Any, path: Path):
+        self.data = data
+        self.path = path
+        self.lines = line_map(data)
+        self.spec_lines: dict[str, int] = dict(self.lines)
+        self.key_names: dict[str, str] = {"loops": "closed_loop", "actuated": "name_mot"}
+
+    def fail(self, key: str, message: str, **fields: Any) -> MechanismFileError:
+        """An error about the file's own ``key``, at its line (or at its list's line)."""
+        line = self.lines.get(key)
+        if line is None and "[" in key:
+            line = self.lines.get(key.split("[", 1)[0])
+        return MechanismFileError(self.path, message, line, key=key, **fields)
+
+    def name(self, key: str, value: Any, what: str) -> str:
+        if isinstance(value, bool) or not isinstance(value, (str, int)) or not str(value).strip():
+            raise self.fail(key, f"expected {what}, got {value!r}", value=value)
+        return str(value).strip()
+
+    def list(self, key: str, value: Any, what: str) -> list:
+        if not isinstance(value, (list, tuple)):
+            raise self.fail(key, f"expected a list of {what}, got {value!r}", value=value)
+        return list(value)
+
+    def alias(self, core: str, own: str) -> None:
+        """Messages about pkmtorque's ``core`` key name the file's ``own`` key, at its line."""
+        self.key_names[core] = own
+        if own in self.lines:
+            self.spec_lines[core] = self.lines[own]
+
+    def check_keys(self) -> None:
+        for key in self.data:
+            if key not in GEPETTO_KEYS:
+                raise self.fail(
+                    str(key),
+                    f"unknown key '{key}' in a Gepetto robot.yaml "
+                    f"({format_choices(str(key), GEPETTO_KEYS)})",
+                    value=key,
+                    valid=GEPETTO_KEYS,
+                )
+        for key in ("joint_name", "joint_type"):
+            if self.data.get(key):
+                raise self.fail(
+                    key,
+                    "Gepetto's joint conversions (SPHERICAL, CARDAN, FIXED) are not supported: "
+                    "model those joints in the URDF itself (e.g. three revolute joints for a "
+                    "spherical one)",
+                )
+
+    def urdf(self) -> Path:
+        """The URDF beside the file: ``robot.urdf``, or the one ``urdf:`` names."""
+        given = "urdf" in self.data
+        model_file = self.path.parent / self.name(
+            "urdf", self.data.get("urdf", "robot.urdf"), "a file name"
+        )
+        if not model_file.is_file():
+            how = (
+                ""
+                if given
+                else " (Gepetto's convention: robot.urdf beside robot.yaml; "
+                "or name it with 'urdf: FILE')"
+            )
+            raise self.fail("urdf", f"no such file: {model_file}{how}", value=str(model_file))
+        return model_file
+
+    def loops(self) -> list[LoopSpec]:
+        """One loop per ``closed_loop`` pair, of the matching ``type``."""
+        pairs = self.list(
+            "closed_loop", self.data.get("closed_loop"), "frame-name pairs [[A, B], ...]"
+        )
+        if "type" not in self.data:
+            raise self.fail(
+                "closed_loop",
+                "missing 'type': one constraint type per closed_loop pair (valid: 3d, 6d)",
+            )
+        types = self.list("type", self.data["type"], "constraint types (3d or 6d)")
+        if len(types) != len(pairs):
+            raise self.fail(
+                "type",
+                f"{len(types)} type{'s' if len(types) != 1 else ''} for {len(pairs)} "
+                f"closed_loop pair{'s' if len(pairs) != 1 else ''}: give one type (3d or 6d) "
+                "per pair",
+            )
+        if "closed_loop" in self.lines:
+            self.spec_lines["loops"] = self.lines["closed_loop"]
+        return [self.loop(k, pair, word) for k, (pair, word) in enumerate(zip(pairs, types))]
+
+    def loop(self, k: int, pair: Any, word: Any) -> LoopSpec:
+        key, tkey = f"closed_loop[{k}]", f"type[{k}]"
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+            raise self.fail(key, f"expected a pair of frame names [A, B], got {pair!r}")
+        fa = self.name(f"{key}[0]", pair[0], "a frame name")
+        fb = self.name(f"{key}[1]", pair[1], "a frame name")
+        if fa == fb:
+            raise self.fail(key, f"both frames are '{fa}': a closure joins two frames")
+        if not isinstance(word, str) or word.strip().lower() not in GEPETTO_TYPES:
+            raise self.fail(
+                tkey,
+                f"unknown constraint type {word!r} (valid: 3d, 6d)",
+                value=word,
+                valid=GEPETTO_TYPES,
+            )
+        own_keys = {
+            "": key,
+            ".frames": key,
+            ".frames[0]": f"{key}[0]",
+            ".frames[1]": f"{key}[1]",
+            ".type": tkey,
+            ".name": key,
+        }
+        for sub, own in own_keys.items():
+            self.alias(f"loops[{k}]{sub}", own)
+        ltype = GEPETTO_TYPES[word.strip().lower()]
+        return LoopSpec(name=f"closure{k + 1}", type=ltype, frames=(fa, fb))
+
+    def motors(self) -> list[str]:
+        """The actuated joints of ``name_mot``, distinct."""
+        if "name_mot" not in self.data:
+            raise MechanismFileError(
+                self.path,
+                "missing 'name_mot': the actuated joints, e.g. name_mot: ['mot1', 'mot2']",
+            )
+        motors = self.list("name_mot", self.data["name_mot"], "joint names")
+        if not motors:
+            raise self.fail("name_mot", "expected at least one actuated joint")
+        actuated: list[str] = []
+        for k, mot in enumerate(motors):
+            key = f"name_mot[{k}]"
+            joint = self.name(key, mot, "a joint name")
+            if joint in actuated:
+                raise self.fail(key, f"joint '{joint}' is listed twice", value=joint)
+            actuated.append(joint)
+            self.alias(f"actuated[{k}]", key)
+        if "name_mot" in self.lines:
+            self.spec_lines["actuated"] = self.lines["name_mot"]
+        return actuated
+
+
+def parse_gepetto(data: Any, path: str | Path) -> MechanismSpec:
+    """Validate a Gepetto ``robot.yaml`` mapping into a :class:`MechanismSpec`.
+
+    Args:
+        data: the mapping read from the file (line-aware, from
+            :func:`pkmtorque.spec.yaml_io.read_yaml`, or a plain dict).
+        path: the ``robot.yaml`` file; the URDF is looked up beside it.
+
+    Returns:
+        A spec with one loop per ``closed_loop`` pair (named ``closure1``, ``closure2``, ...),
+        ``actuated`` from ``name_mot``, no end-effector and the neutral configuration as seed.
+
+    Raises:
+        MechanismFileError: a missing or malformed key, an unknown constraint type, lengths of
+            ``closed_loop`` and ``type`` that disagree, or a missing URDF; one line naming the
+            file, the line and the key.
+    """
+    path = Path(path)
+    if not isinstance(data, dict):
+        raise MechanismFileError(
+            path, "expected a mapping with keys closed_loop, type, name_mot (Gepetto's convention)"
+        )
+    reader = _Reader(data, path)
+    reader.check_keys()
+    model_file = reader.urdf()
+    name = str(data.get("name") or path.parent.resolve().name or model_file.stem)
+    loops = reader.loops()
+    actuated = reader.motors()
+    return MechanismSpec(
+        name=name,
+        model_file=model_file,
+        loops=loops,
+        actuated=actuated,
+        path=path,
+        model_format="urdf",
+        lines=reader.spec_lines,
+        description="Gepetto closed-loop robot.yaml",
+        key_names=reader.key_names,
+    )
