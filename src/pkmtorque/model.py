@@ -10,6 +10,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
+from xml.parsers import expat
 
 import numpy as np
 import pinocchio as pin
@@ -34,8 +35,8 @@ def _check_xml(path: Path) -> ET.Element:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         line = exc.position[0] if getattr(exc, "position", None) else None
-        msg = str(exc).split(":")[0]
-        raise MechanismFileError(path, f"malformed XML: {msg}", line) from None
+        problem = expat.ErrorString(exc.code)  # the parser's words, without its position
+        raise MechanismFileError(path, f"malformed XML: {problem}", line) from None
     except OSError as exc:
         raise MechanismFileError(path, f"cannot read: {exc.strerror}") from None
     return root
