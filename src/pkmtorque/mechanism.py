@@ -38,8 +38,14 @@ from .errors import (
 from .joints import config_to_mapping, joint_id, joint_value, unit_blocks
 from .loops import LoopConstraint
 from .model import add_frames, build_tree, config_from_mapping, frame_id, make_loops
-from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
-from .spec.mjcf import build_mjcf_tree
+from .spec import (
+    TASK_COORDINATES,
+    MechanismSpec,
+    build_mjcf_tree,
+    parse_task,
+    read_any,
+    resolve_path,
+)
 
 __all__ = [
     "Mechanism",

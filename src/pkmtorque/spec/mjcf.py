@@ -449,6 +449,98 @@ def _joint_in_composite(xml: _Xml, name: str) -> bool:
     return False
 
 
+class _Keys:
+    """pkmtorque key -> the element's line and the name messages show for it."""
+
+    def __init__(self, xml: _Xml):
+        self.xml = xml
+        self.lines: dict[str, int] = {}
+        self.names: dict[str, str] = {}
+
+    def locate(self, key: str, shown: str, el: ET.Element) -> None:
+        self.names[key] = shown
+        line = self.xml.line(el)
+        if line is not None:
+            self.lines[key] = line
+
+
+def _read_loops(xml: _Xml, builder: _Loops, keys: _Keys) -> list[LoopSpec]:
+    """One loop per active ``connect``/``weld`` of ``<equality>``, in document order."""
+    loops: list[LoopSpec] = []
+    equality = xml.root.findall("equality")
+    if equality:
+        keys.locate("loops", "<equality>", equality[0])
+    counts: dict[str, int] = {}
+    for el in (e for eq in equality for e in eq):
+        counts[el.tag] = counts.get(el.tag, 0) + 1
+        if el.tag in _REFUSED_EQUALITIES:
+            raise xml.error(
+                el,
+                f"<equality><{el.tag}> is not supported: pkmtorque closes loops "
+                "with connect (point) and weld (frame)",
+            )
+        if el.tag not in EQUALITY_LOOPS:
+            raise xml.error(el, f"unknown equality <{el.tag}> (valid: connect, weld)")
+        if el.get("active", "true").strip().lower() == "false":
+            continue
+        lname = el.get("name") or f"{el.tag}{counts[el.tag]}"
+        if any(lp.name == lname for lp in loops):
+            raise xml.error(el, f"equality '{lname}' is named twice", key=f"<{el.tag}>")
+        n_frames = len(builder.frames)
+        frames = builder.loop(el, lname)
+        k = len(loops)
+        loops.append(LoopSpec(name=lname, type=EQUALITY_LOOPS[el.tag], frames=frames))
+        shown = f"<{el.tag}> '{lname}'"
+        for sub in ("", ".frames", ".frames[0]", ".frames[1]"):
+            keys.locate(f"loops[{k}]{sub}", shown, el)
+        for i in range(n_frames, len(builder.frames)):
+            for sub in ("", ".name", ".parent"):
+                keys.locate(f"frames[{i}]{sub}", shown, el)
+    return loops
+
+
+def _read_actuators(xml: _Xml, model: pin.Model, keys: _Keys) -> list[str]:
+    """The joints of ``<actuator>``'s children, in document order, each once."""
+    acts = xml.root.findall("actuator")
+    if not acts or not any(len(a) for a in acts):
+        raise MechanismFileError(
+            xml.path,
+            'no actuators: add <actuator><motor joint="..."/></actuator> for each actuated joint',
+        )
+    keys.locate("actuated", "<actuator>", acts[0])
+    actuated: list[str] = []
+    for el in (e for act in acts for e in act):
+        joint = _actuator_joint(xml, model, el)
+        if joint in actuated:
+            raise xml.error(
+                el, f"joint '{joint}' is actuated twice", key=f"<{el.tag}>", value=joint
+            )
+        keys.locate(f"actuated[{len(actuated)}]", f'<{el.tag} joint="{joint}">', el)
+        actuated.append(joint)
+    return actuated
+
+
+def _actuator_joint(xml: _Xml, model: pin.Model, el: ET.Element) -> str:
+    """The joint an actuator drives, a joint of the model."""
+    joint = el.get("joint") or el.get("jointinparent")
+    if joint is None:
+        via = next((t for t in _TRANSMISSIONS if el.get(t) is not None), None)
+        how = f"acts through {via} '{el.get(via)}'" if via else "names no joint"
+        raise xml.error(el, f'<{el.tag}> {how}: pkmtorque takes joint actuators (joint="...")')
+    if not model.existJointName(joint):
+        if _joint_in_composite(xml, joint):
+            raise xml.error(
+                el,
+                f"<{el.tag}> joint '{joint}': its body has several joints, "
+                "which Pinocchio merges into one composite joint a motor "
+                "cannot drive; give the joint a body of its own",
+            )
+        raise NameNotFound(
+            "joint", joint, joint_names(model), key=f"<{el.tag}> joint", location=xml.location(el)
+        )
+    return joint
+
+
 def read_mjcf(path: str | Path) -> MechanismSpec:
     """Read an MJCF file into a :class:`MechanismSpec` (``model_format="mjcf"``).
 
@@ -467,102 +559,20 @@ def read_mjcf(path: str | Path) -> MechanismSpec:
     """
     path = Path(path)
     xml, model = _build(path)
-    lines: dict[str, int] = {}
-    key_names: dict[str, str] = {}
-
-    def locate(key: str, shown: str, el: ET.Element) -> None:
-        key_names[key] = shown
-        line = xml.line(el)
-        if line is not None:
-            lines[key] = line
-
-    loops_b = _Loops(xml, model)
-    loops: list[LoopSpec] = []
-    equality = xml.root.findall("equality")
-    if equality:
-        locate("loops", "<equality>", equality[0])
-    counts: dict[str, int] = {}
-    seen: set[str] = set()
-    for el in (e for eq in equality for e in eq):
-        counts[el.tag] = counts.get(el.tag, 0) + 1
-        if el.tag in _REFUSED_EQUALITIES:
-            raise xml.error(
-                el,
-                f"<equality><{el.tag}> is not supported: pkmtorque closes loops "
-                "with connect (point) and weld (frame)",
-            )
-        if el.tag not in EQUALITY_LOOPS:
-            raise xml.error(el, f"unknown equality <{el.tag}> (valid: connect, weld)")
-        if el.get("active", "true").strip().lower() == "false":
-            continue
-        lname = el.get("name") or f"{el.tag}{counts[el.tag]}"
-        if lname in seen:
-            raise xml.error(el, f"equality '{lname}' is named twice", key=f"<{el.tag}>")
-        seen.add(lname)
-        n_frames = len(loops_b.frames)
-        frames = loops_b.loop(el, lname)
-        k = len(loops)
-        loops.append(LoopSpec(name=lname, type=EQUALITY_LOOPS[el.tag], frames=frames))
-        shown = f"<{el.tag}> '{lname}'"
-        for key in (
-            f"loops[{k}]",
-            f"loops[{k}].frames",
-            f"loops[{k}].frames[0]",
-            f"loops[{k}].frames[1]",
-        ):
-            locate(key, shown, el)
-        for i in range(n_frames, len(loops_b.frames)):
-            for sub in ("", ".name", ".parent"):
-                locate(f"frames[{i}]{sub}", shown, el)
-
-    actuated: list[str] = []
-    acts = xml.root.findall("actuator")
-    if not acts or not any(len(a) for a in acts):
-        raise MechanismFileError(
-            path,
-            'no actuators: add <actuator><motor joint="..."/></actuator> for each actuated joint',
-        )
-    locate("actuated", "<actuator>", acts[0])
-    for el in (e for act in acts for e in act):
-        joint = el.get("joint") or el.get("jointinparent")
-        if joint is None:
-            via = next((t for t in _TRANSMISSIONS if el.get(t) is not None), None)
-            how = f"acts through {via} '{el.get(via)}'" if via else "names no joint"
-            raise xml.error(el, f'<{el.tag}> {how}: pkmtorque takes joint actuators (joint="...")')
-        if not model.existJointName(joint):
-            if _joint_in_composite(xml, joint):
-                raise xml.error(
-                    el,
-                    f"<{el.tag}> joint '{joint}': its body has several joints, "
-                    "which Pinocchio merges into one composite joint a motor "
-                    "cannot drive; give the joint a body of its own",
-                )
-            raise NameNotFound(
-                "joint",
-                joint,
-                joint_names(model),
-                key=f"<{el.tag}> joint",
-                location=xml.location(el),
-            )
-        if joint in actuated:
-            raise xml.error(
-                el, f"joint '{joint}' is actuated twice", key=f"<{el.tag}>", value=joint
-            )
-        k = len(actuated)
-        actuated.append(joint)
-        locate(f"actuated[{k}]", f'<{el.tag} joint="{joint}">', el)
-
-    seed = config_to_mapping(model, loops_b.q0)
+    keys = _Keys(xml)
+    builder = _Loops(xml, model)
+    loops = _read_loops(xml, builder, keys)
+    actuated = _read_actuators(xml, model, keys)
     return MechanismSpec(
         name=xml.root.get("model") or path.stem,
         model_file=path,
         loops=loops,
         actuated=actuated,
-        frames=loops_b.frames,
-        seed=seed,
+        frames=builder.frames,
+        seed=config_to_mapping(model, builder.q0),
         path=path,
         model_format="mjcf",
-        lines=lines,
-        key_names=key_names,
+        lines=keys.lines,
+        key_names=keys.names,
         description="MJCF with equality constraints",
     )
