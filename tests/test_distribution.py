@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 
 from lp_oracle import lp_min_violation, lp_minmax
 from pkmtorque.distribution import METHODS, Distribution, _general, distribute, register_method
-from pkmtorque.distribution.core import MethodResult
+from pkmtorque.distribution.problem import MethodResult
 from pkmtorque.errors import (
     InfeasibleError,
     InputError,

@@ -1,10 +1,12 @@
-"""Configurations and joint names: Pinocchio's q vector <-> ``{joint: value}`` mappings.
+"""Joints and configurations: Pinocchio's q vector <-> ``{joint: value}`` mappings.
 
 Seeds in a mechanism file, JSON output and the viewer all speak in joint names and friendly
 values (an angle for a continuous joint, roll-pitch-yaw for a spherical one); Pinocchio speaks
 in configuration vectors on its Lie groups (``(cos, sin)`` pairs, unit quaternions). This module
 converts between the two and checks configurations: shape, finiteness, unit norms, and the
-URDF position limits of 1-DOF joints.
+URDF position limits of 1-DOF joints. Pinocchio only: no mechanism file, no spec (a spec's
+seed becomes a configuration in :func:`pkmtorque.model.config_from_mapping`, which places
+errors at the file's lines).
 """
 
 from __future__ import annotations
@@ -16,21 +18,34 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import InputError, KinematicsError, ShapeError, as_float_array
-from .model import joint_id
+from .errors import InputError, KinematicsError, NameNotFound, ShapeError, as_float_array
 
 __all__ = [
+    "joint_names",
+    "joint_id",
     "joint_value",
     "joint_kind",
     "unit_blocks",
     "set_joint",
-    "config_from_mapping",
     "config_to_mapping",
     "position_limits",
     "check_configuration",
     "check_position_limits",
     "JointLimit",
 ]
+
+
+def joint_names(model: pin.Model) -> list[str]:
+    """The model's joint names, without the universe."""
+    return list(model.names[1:])
+
+
+def joint_id(model: pin.Model, name: str, where: str = "", **fields: Any) -> int:
+    """The id of a joint by name, or NameNotFound (with the ``fields`` of
+    :class:`~pkmtorque.errors.PkmError`: ``key=``, ``location=``)."""
+    if not model.existJointName(name):
+        raise NameNotFound("joint", name, joint_names(model), where, **fields)
+    return model.getJointId(name)
 
 
 def joint_kind(jm) -> str:
@@ -84,21 +99,8 @@ _FRIENDLY = {
 }
 
 
-def _value_error(spec, key: str | None, message: str) -> InputError:
-    """A bad seed value: located in the mechanism file when there is one."""
-    if spec is not None and key is not None:
-        return spec.error(key, message)
-    return InputError(message, key=key)
-
-
 def set_joint(
-    model: pin.Model,
-    q: np.ndarray,
-    name: str,
-    value: Any,
-    *,
-    key: str | None = None,
-    spec: Any = None,
+    model: pin.Model, q: np.ndarray, name: str, value: Any, *, key: str | None = None
 ) -> None:
     """Write one joint's value into q (in place), accepting the friendly forms.
 
@@ -110,26 +112,18 @@ def set_joint(
             quaternion (x y z w) or roll-pitch-yaw for a spherical joint, ``[x, y, z, qx, qy,
             qz, qw]`` or ``[x, y, z, roll, pitch, yaw]`` for a floating one.
         key: what the value is called in messages (``seed.A``).
-        spec: the mechanism description the value comes from (its ``error``, ``location``
-            and ``shown_key`` place messages at the file's line), or ``None``.
 
     Raises:
         NameNotFound: unknown joint.
-        InputError: a value of the wrong length, or a zero quaternion (a
-            MechanismFileError when it comes from a file).
+        InputError: a value of the wrong length, or a zero quaternion.
     """
-    located = {}
-    if spec is not None and key is not None:
-        located = {"key": spec.shown_key(key), "location": spec.location(key)}
-    elif key is not None:
-        located = {"key": key}
-    jid = joint_id(model, name, **located)
+    jid = joint_id(model, name, key=key)
     jm = model.joints[jid]
     kind = joint_kind(jm)
     try:
         vals = np.atleast_1d(as_float_array(value, key or name)).ravel()
     except InputError:
-        raise _value_error(spec, key, f"joint '{name}' takes numbers, got {value!r}") from None
+        raise InputError(f"joint '{name}' takes numbers, got {value!r}", key=key) from None
     i = jm.idx_q
     if kind == "angle" and vals.size == 1:
         q[i : i + 2] = math.cos(vals[0]), math.sin(vals[0])
@@ -144,35 +138,15 @@ def set_joint(
         q[i : i + jm.nq] = vals
     else:
         expected = _FRIENDLY.get(kind, f"{jm.nq} value{'s' if jm.nq > 1 else ''}")
-        raise _value_error(spec, key, f"joint '{name}' takes {expected}, got {vals.size}")
+        raise InputError(f"joint '{name}' takes {expected}, got {vals.size}", key=key)
     # normalise a quaternion or (cos, sin) pair given by hand
     for jname, sl in unit_blocks(model):
         if jname == name:
             norm = np.linalg.norm(q[sl])
             if norm < 1e-9:
                 what = "quaternion" if sl.stop - sl.start == 4 else "pair"
-                raise _value_error(spec, key, f"joint '{name}': zero {what}")
+                raise InputError(f"joint '{name}': zero {what}", key=key)
             q[sl] = q[sl] / norm
-
-
-def config_from_mapping(
-    model: pin.Model,
-    values: dict[str, Any],
-    base: np.ndarray | None = None,
-    *,
-    key: str = "seed",
-    spec: Any = None,
-) -> np.ndarray:
-    """A configuration from joint name -> value (others from ``base``, else neutral).
-
-    Args:
-        key: the mapping's name in messages (each joint is ``key.NAME``).
-        spec: the mechanism description the mapping comes from, for file:line messages.
-    """
-    q = pin.neutral(model) if base is None else np.array(base, dtype=float)
-    for name, value in values.items():
-        set_joint(model, q, str(name), value, key=f"{key}.{name}", spec=spec)
-    return q
 
 
 def config_to_mapping(model: pin.Model, q: np.ndarray) -> dict[str, float | list[float]]:

@@ -22,17 +22,23 @@ from .actuation import Actuation, ActuationSolver, singularity_error, square_row
 from .configuration import (
     check_configuration,
     check_position_limits,
-    config_from_mapping,
     config_to_mapping,
+    joint_id,
     joint_value,
     position_limits,
     unit_blocks,
 )
-from .description import TASK_COORDINATES, MechanismSpec, parse_task
 from .errors import InputError, NameNotFound, ShapeError, as_float_array
-from .importers import read_any, resolve_path
 from .loops import LoopConstraint
-from .model import add_frames, build_tree, frame_id, joint_id, make_loops
+from .model import add_frames, build_tree, config_from_mapping, frame_id, make_loops
+from .spec import (
+    TASK_COORDINATES,
+    MechanismSpec,
+    build_mjcf_tree,
+    parse_task,
+    read_any,
+    resolve_path,
+)
 from .structure import Analysis, analyse, unheld_floating_joints
 from .task import TaskBlock, TaskMap
 
@@ -177,8 +183,6 @@ class Mechanism:
             task: override (or supply) the task coordinates.
         """
         if spec.model_format == "mjcf":
-            from .importers.mjcf import build_mjcf_tree
-
             model = build_mjcf_tree(spec.model_file)
         else:
             model = build_tree(spec.model_file, spec.model_format)

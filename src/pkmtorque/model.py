@@ -1,33 +1,32 @@
 """From a :class:`MechanismSpec` to a Pinocchio model: the spanning tree, declared frames, loops.
 
-Name lookups (frames, joints) with errors that list the valid names live here too; the
-conversions between joint names and Pinocchio's configuration vector are in
-:mod:`pkmtorque.configuration`.
+Also the seed of a spec as a configuration (:func:`config_from_mapping`); the conversions
+between joint names and q that do not need a spec are in :mod:`pkmtorque.configuration`. Names that
+only the model can check (frames, joints) raise errors located at the spec's key and line.
 """
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
+from xml.parsers import expat
 
 import numpy as np
 import pinocchio as pin
 
-from .errors import MechanismFileError, NameNotFound
+from .configuration import set_joint
+from .errors import InputError, MechanismFileError, NameNotFound
 from .loops import LoopConstraint, make_loop
-
-if TYPE_CHECKING:  # annotations only: the file formats import this module, not the reverse
-    from .description import FrameDecl, MechanismSpec
+from .spec.schema import FrameDecl, MechanismSpec
 
 __all__ = [
     "build_tree",
     "add_frames",
     "frame_id",
-    "joint_id",
     "frame_names",
-    "joint_names",
     "make_loops",
+    "config_from_mapping",
 ]
 
 
@@ -36,8 +35,8 @@ def _check_xml(path: Path) -> ET.Element:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         line = exc.position[0] if getattr(exc, "position", None) else None
-        msg = str(exc).split(":")[0]
-        raise MechanismFileError(path, f"malformed XML: {msg}", line) from None
+        problem = expat.ErrorString(exc.code)  # the parser's words, without its position
+        raise MechanismFileError(path, f"malformed XML: {problem}", line) from None
     except OSError as exc:
         raise MechanismFileError(path, f"cannot read: {exc.strerror}") from None
     return root
@@ -83,11 +82,6 @@ def frame_names(model: pin.Model) -> list[str]:
     return list(dict.fromkeys(primary + joints))
 
 
-def joint_names(model: pin.Model) -> list[str]:
-    """The model's joint names, without the universe."""
-    return [n for n in model.names[1:]]
-
-
 def frame_id(model: pin.Model, name: str, where: str = "", **fields) -> int:
     """The id of a frame by name (a link's BODY frame first), or NameNotFound (with the
     ``fields`` of :class:`~pkmtorque.errors.PkmError`: ``key=``, ``location=``)."""
@@ -104,25 +98,26 @@ def frame_id(model: pin.Model, name: str, where: str = "", **fields) -> int:
     return model.getFrameId(name)
 
 
-def joint_id(model: pin.Model, name: str, where: str = "", **fields) -> int:
-    """The id of a joint by name, or NameNotFound (with ``key=``, ``location=``)."""
-    if not model.existJointName(name):
-        raise NameNotFound("joint", name, joint_names(model), where, **fields)
-    return model.getJointId(name)
-
-
 def add_frames(model: pin.Model, frames: list[FrameDecl], spec: MechanismSpec | None = None):
-    """Add declared frames (fixed to a link or to another frame) as OP_FRAMEs."""
+    """Add declared frames (fixed to a link or to another frame) as OP_FRAMEs.
+
+    Raises:
+        NameNotFound: an unknown parent, located at ``frames[k].parent`` of ``spec``.
+        MechanismFileError: a frame name the model already has.
+    """
     for k, fr in enumerate(frames):
-        key = f"frames[{k}].parent"
-        where = {"key": spec.shown_key(key), "location": spec.location(key)} if spec else {}
         if model.existFrame(fr.name):
             raise (
                 spec.error(f"frames[{k}].name", f"frame '{fr.name}' already exists in the model")
                 if spec
                 else MechanismFileError("<frames>", f"frame '{fr.name}' already exists")
             )
-        pid = frame_id(model, fr.parent, **where)
+        try:
+            pid = frame_id(model, fr.parent)
+        except NameNotFound as exc:
+            if spec is None:
+                raise
+            raise spec.restate(exc, f"frames[{k}].parent") from None
         parent = model.frames[pid]
         local = pin.SE3(pin.rpy.rpyToMatrix(*fr.rpy), np.array(fr.xyz, dtype=float))
         model.addFrame(
@@ -136,10 +131,8 @@ def make_loops(model: pin.Model, spec: MechanismSpec) -> list[LoopConstraint]:
     """The loop constraints of a spec, with their frames resolved."""
     loops = []
     for k, lp in enumerate(spec.loops):
-        keys = [f"loops[{k}].frames[{i}]" for i in range(2)]
         fids = tuple(
-            frame_id(model, f, key=spec.shown_key(key), location=spec.location(key))
-            for f, key in zip(lp.frames, keys)
+            _loop_frame(model, spec, f"loops[{k}].frames[{i}]", f) for i, f in enumerate(lp.frames)
         )
         if model.frames[fids[0]].parentJoint == model.frames[fids[1]].parentJoint:
             raise spec.error(
@@ -150,3 +143,34 @@ def make_loops(model: pin.Model, spec: MechanismSpec) -> list[LoopConstraint]:
             )
         loops.append(make_loop(lp.type, lp.name, lp.frames, fids))  # type: ignore[arg-type]
     return loops
+
+
+def _loop_frame(model: pin.Model, spec: MechanismSpec, key: str, name: str) -> int:
+    try:
+        return frame_id(model, name)
+    except NameNotFound as exc:
+        raise spec.restate(exc, key) from None
+
+
+def config_from_mapping(
+    model: pin.Model,
+    values: dict[str, Any],
+    base: np.ndarray | None = None,
+    spec: MechanismSpec | None = None,
+) -> np.ndarray:
+    """A configuration from joint name -> value (others from ``base``, else neutral).
+
+    Raises:
+        NameNotFound, MechanismFileError: an unknown joint or a bad value, located at
+            ``seed.<joint>`` of ``spec`` when one is given.
+    """
+    q = pin.neutral(model) if base is None else np.array(base, dtype=float)
+    for name, value in values.items():
+        key = f"seed.{name}"
+        try:
+            set_joint(model, q, str(name), value, key=key)
+        except NameNotFound as exc:
+            raise (exc if spec is None else spec.restate(exc, key)) from None
+        except InputError as exc:
+            raise (exc if spec is None else spec.error(key, exc.detail)) from None
+    return q

@@ -22,11 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import lie
+from .spec.schema import TASK_COORDINATES  # (x y z rx ry rz: the rows of a frame Jacobian)
 
 __all__ = ["TASK_COORDINATES", "WRENCH_COMPONENTS", "TaskBlock", "TaskMap"]
 
-#: task coordinate names, in the order of the rows of a frame Jacobian (linear first)
-TASK_COORDINATES = ("x", "y", "z", "rx", "ry", "rz")
 #: the wrench component matching each task coordinate
 WRENCH_COMPONENTS = ("fx", "fy", "fz", "mx", "my", "mz")
 _ROW = {name: k for k, name in enumerate(TASK_COORDINATES)}

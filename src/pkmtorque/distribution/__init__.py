@@ -13,12 +13,14 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from .core import Distribution, MethodResult, Problem, distribute, validate
+from .core import distribute
 from .minmax import minmax
 from .minnorm import minnorm, weighted
 from .nonredundant import nonredundant
 from .nullspace import nullspace
+from .problem import MethodResult, Problem, validate
 from .registry import METHODS, MethodRecord, method, record_field, register, register_method
+from .result import Distribution
 
 # the modules of the package that are not methods (private helpers start with "_")
 _INFRASTRUCTURE = ("core", "registry")

@@ -22,10 +22,12 @@ import numpy as np
 
 from pkmtorque.errors import SingularityError
 
-from .core import Problem, actuator_list
+from .problem import Problem, actuator_list
 
 SINGULAR_RTOL = 1e-12
 _SCREEN = 1e-8
+FACE_RTOL = 1e-12  # widening of an optimal set against rounding (relative to t*)
+UNIQUE_RTOL = 1e-6  # an optimal interval narrower than this (relative) is a point
 PLANAR_MIN_LB = 1e-3  # below this conditioning measure the closed-form minors lose digits
 
 

@@ -67,21 +67,20 @@ from pkmtorque.errors import PkmError
 
 from . import _general
 from ._linalg import (
-    PLANAR_MIN_LB,
-    SINGULAR_RTOL,
+    FACE_RTOL,
+    UNIQUE_RTOL,
     Factor,
     HouseholderFactor,
     PlanarFactor,
     dual_bound,
     factor,
 )
-from .core import MethodResult, Problem
+from .minmax_single import single_any
+from .problem import MethodResult, Problem
 from .registry import MethodRecord, register
 
 __all__ = ["minmax"]
 
-_FACE_RTOL = 1e-12  # widening of the optimal set against rounding (relative to t*)
-_UNIQUE_RTOL = 1e-6  # an optimal interval narrower than this (relative) is a point
 _SUPPORT_RTOL = 1e-6  # a circuit coefficient below this share of the weight counts as zero
 _CIRCUIT_LIMIT = 4000  # max C(n, r+1) * (r+1) minors per sample for the vectorised path
 _MINOR_CHUNK = 2_000_000  # elements per chunk of the r >= 3 minors array
@@ -315,7 +314,7 @@ def _min_of_max_lines(alpha: np.ndarray, beta: np.ndarray):
     v = np.where((bi > 0) & (bk < 0), val, -np.inf).max(axis=(0, 1))
     v = np.maximum(v, np.where(beta == 0, alpha, -np.inf).max(axis=0))
     fin = np.where(np.isfinite(alpha), np.abs(alpha), 0.0).max(axis=0)
-    lo, hi = _interval(alpha, beta, v + _FACE_RTOL * np.maximum(np.abs(v), fin))
+    lo, hi = _interval(alpha, beta, v + FACE_RTOL * np.maximum(np.abs(v), fin))
     return v, lo, hi
 
 
@@ -343,7 +342,7 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
         k = np.where(vb >= 0, ku[best], iu[best])  # falling line
     # a rounding allowance relative to t itself: one relative to max|a_i|/s_i would grow like
     # 1/min(s) and let the shallow lines (large s) drift off the optimum
-    cap = t_u * (1.0 + _FACE_RTOL)
+    cap = t_u * (1.0 + FACE_RTOL)
     with np.errstate(invalid="ignore", divide="ignore"):
         hi_o = np.fmin.reduce((cap - qq) / pp, axis=0)  # flat lines give +-inf or NaN
         lo_o = np.fmax.reduce((-cap - qq) / pp, axis=0)
@@ -400,7 +399,7 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
     tau = a + b * c
     if p.has_bounds:
         tau = np.clip(tau, p.lo[:, None], p.hi[:, None])
-    unique = width * pp.max(axis=0) <= _UNIQUE_RTOL * t_u
+    unique = width * pp.max(axis=0) <= UNIQUE_RTOL * t_u
     lb = t_u.copy() if planar else dual_bound(p, f, f.dual(z))
     if end.size:
         lb[end] = dual_bound(p, f, f.dual(ze, cols=end), mue, cols=end)
@@ -577,229 +576,11 @@ def _circuits(p: Problem, f: Factor, st: _State) -> None:
     st.put(idx, tau, lb, True)
 
 
-# --------------------------------------------------------------------------------------------
-# single configuration, r = 1, no bounds: the same algorithm on Python floats
-
-
-def _single(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
-    """Fast path for one unbatched configuration with r = 1 and no bounds.
-
-    Per-call numpy overhead (~1 us per operation) dominates tiny problems, so this runs the
-    r = 1 closed form (pairs of lines, interval tie-break, pair dual) on Python floats after
-    one LAPACK SVD, which also gives the exact rank test.
-
-    Returns:
-        (tau list, lower_bound, unique), or None when the general route must decide (rank
-        deficiency, non-finite input, a certificate gap) — it then raises or solves as usual.
-    """
-    m, n = j.shape
-    if not math.isfinite(float(j.sum()) + float(w.sum())):
-        return None
-    u, sv, vt, info = _gesdd(j)
-    svl = sv.tolist()
-    if info != 0 or not (svl[-1] >= SINGULAR_RTOL * svl[0] and svl[0] > 0.0):
-        return None
-    ul, vl, wl, jl = u.tolist(), vt.tolist(), w.tolist(), j.tolist()
-    wn = max(map(abs, wl))
-    if not (1e-60 < svl[0] < 1e60 and (wn == 0.0 or 1e-30 < wn / svl[0] < 1e30)):
-        return _rescaled(j, w, s, tol)
-    uw = [sum(ul[i][k] * wl[i] for i in range(m)) / svl[k] for k in range(m)]
-    a = [sum(vl[k][i] * uw[k] for k in range(m)) for i in range(n)]
-    b = vl[m]
-    sl = [1.0] * n if s is None else s.tolist()
-    pp = [abs(bi) / si for bi, si in zip(b, sl)]
-    qq = [(ai if bi >= 0 else -ai) / si for ai, bi, si in zip(a, b, sl)]
-    t, ri, fk = 0.0, 0, 0
-    for i in range(n):
-        pi, qi = pp[i], qq[i]
-        for k in range(i + 1, n):
-            d = pi + pp[k]
-            if d > 0:
-                v = (qi * pp[k] - pi * qq[k]) / d
-                if v > t:
-                    t, ri, fk = v, i, k
-                elif -v > t:
-                    t, ri, fk = -v, k, i
-    # certificate: y = pinv(j^T) z with z on the rising line ri and the falling line fk
-    lb = 0.0
-    d = pp[ri] + pp[fk]
-    if d > 0:
-        zr = pp[fk] / d * (1.0 if b[ri] >= 0 else -1.0) / sl[ri]
-        zf = -pp[ri] / d * (1.0 if b[fk] >= 0 else -1.0) / sl[fk]
-        vz = [(vl[k][ri] * zr + vl[k][fk] * zf) / svl[k] for k in range(m)]
-        y = [sum(ul[i][k] * vz[k] for k in range(m)) for i in range(m)]
-        den = sum(abs(sum(jl[i][c_] * y[i] for i in range(m))) * sl[c_] for c_ in range(n))
-        lb = abs(sum(wi * yi for wi, yi in zip(wl, y))) / den if den > 0 else 0.0
-    return _r1_tail(a, b, t, lb, sl, tol)
-
-
-def _single_planar(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
-    """:class:`PlanarFactor` and its facet bound on Python floats (r = 1, m in (2, 3)).
-
-    Unrolled: with (m + 1) columns there are few enough minors to write out, which is
-    several times faster than table-driven loops at this size.
-    """
-    m = j.shape[0]
-    sl = [1.0, 1.0, 1.0, 1.0][: m + 1] if s is None else s.tolist()
-    if m == 3:
-        (x0, x1, x2, x3), (y0, y1, y2, y3), (z0, z1, z2, z3) = j.tolist()
-        w0, w1, w2 = w.tolist()
-        fro2 = (
-            x0 * x0
-            + x1 * x1
-            + x2 * x2
-            + x3 * x3
-            + y0 * y0
-            + y1 * y1
-            + y2 * y2
-            + y3 * y3
-            + z0 * z0
-            + z1 * z1
-            + z2 * z2
-            + z3 * z3
-        )
-        # pair cross products X_uv = c_u x c_v of the columns c_k = (x_k, y_k, z_k)
-        p01 = (y0 * z1 - z0 * y1, z0 * x1 - x0 * z1, x0 * y1 - y0 * x1)
-        p02 = (y0 * z2 - z0 * y2, z0 * x2 - x0 * z2, x0 * y2 - y0 * x2)
-        p03 = (y0 * z3 - z0 * y3, z0 * x3 - x0 * z3, x0 * y3 - y0 * x3)
-        p12 = (y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2)
-        p13 = (y1 * z3 - z1 * y3, z1 * x3 - x1 * z3, x1 * y3 - y1 * x3)
-        p23 = (y2 * z3 - z2 * y3, z2 * x3 - x2 * z3, x2 * y3 - y2 * x3)
-        d0 = x1 * p23[0] + y1 * p23[1] + z1 * p23[2]  # det of the columns without 0
-        d1 = x0 * p23[0] + y0 * p23[1] + z0 * p23[2]
-        d2 = x0 * p13[0] + y0 * p13[1] + z0 * p13[2]
-        d3 = x0 * p12[0] + y0 * p12[1] + z0 * p12[2]
-        W = [w0 * p[0] + w1 * p[1] + w2 * p[2] for p in (p01, p02, p03, p12, p13, p23)]
-        W01, W02, W03, W12, W13, W23 = W
-        dets = (d0, d1, d2, d3)
-        # basic solutions (Cramer) on the sub-matrix without column q
-        basic = (
-            (0.0, W23, -W13, W12),
-            (W23, 0.0, -W03, W02),
-            (W13, -W03, 0.0, W01),
-            (W12, -W02, W01, 0.0),
-        )
-        # facets spanned by the pair (u, v): numerator, and (l1, l2) the other columns
-        facets = ((W01, 2, 3), (W02, 1, 3), (W03, 1, 2), (W12, 0, 3), (W13, 0, 2), (W23, 0, 1))
-        ww = w0 * w0 + w1 * w1 + w2 * w2
-    else:
-        (x0, x1, x2), (y0, y1, y2) = j.tolist()
-        w0, w1 = w.tolist()
-        fro2 = x0 * x0 + x1 * x1 + x2 * x2 + y0 * y0 + y1 * y1 + y2 * y2
-        d0, d1, d2 = x1 * y2 - y1 * x2, x0 * y2 - y0 * x2, x0 * y1 - y0 * x1
-        W0, W1, W2 = w0 * y0 - w1 * x0, w0 * y1 - w1 * x1, w0 * y2 - w1 * x2  # det(w, c_k)
-        dets = (d0, d1, d2)
-        basic = ((0.0, W2, -W1), (W2, 0.0, -W0), (W1, -W0, 0.0))
-        facets = ((W0, 1, 2), (W1, 0, 2), (W2, 0, 1))
-        ww = w0 * w0 + w1 * w1
-    D = 0.0
-    for d in dets:
-        D += d * d
-    if not (1e-60 < fro2 < 1e60 and ww < 1e60 * fro2 and (ww == 0.0 or ww > 1e-60 * fro2)):
-        return _rescaled(j, w, s, tol)  # minors of m entries would overflow or underflow
-    if not (D > 0.0 and math.sqrt(D) >= PLANAR_MIN_LB * fro2 ** (m / 2)):
-        return _single(j, w, s, tol)  # ill-conditioned or singular: SVD variant
-    rn = 1.0 / math.sqrt(D)
-    b = [d * rn if q % 2 == 0 else -d * rn for q, d in enumerate(dets)]
-    qs, best = 0, abs(dets[0])
-    for q in range(1, m + 1):
-        if abs(dets[q]) > best:
-            qs, best = q, abs(dets[q])
-    rq = 1.0 / dets[qs]
-    a = [x * rq for x in basic[qs]]
-    ab = 0.0
-    for ai, bi in zip(a, b):
-        ab += ai * bi
-    a = [ai - ab * bi for ai, bi in zip(a, b)]  # onto the row space: pinv(j) w
-    t = 0.0
-    for num, l1, l2 in facets:
-        den = sl[l1] * abs(dets[l2]) + sl[l2] * abs(dets[l1])
-        if den > 0.0 and abs(num) > t * den:
-            t = abs(num) / den
-    return _r1_tail(a, b, t, t, sl, tol)
-
-
-def _r1_tail(a, b, t, lb, sl, tol):
-    """Interval tie-break and certificate check of the r = 1 single paths (plain floats;
-    comparisons rather than min/max calls, which cost more at this size)."""
-    pp, qq = [], []
-    qmax = pmax = cm = 0.0
-    for ai, bi, si in zip(a, b, sl):
-        pi = abs(bi) / si
-        qi = (ai if bi >= 0 else -ai) / si
-        pp.append(pi)
-        qq.append(qi)
-        if abs(qi) > qmax:
-            qmax = abs(qi)
-        if pi > pmax:
-            pmax = pi
-        cm -= ai * bi  # c of the minimum-norm point, ~0
-    cap = t * (1.0 + _FACE_RTOL)  # relative to t, not to max|q| (see _r1)
-    lo, hi = -math.inf, math.inf
-    for pi, qi in zip(pp, qq):
-        if pi > 0:
-            h, l_ = (cap - qi) / pi, (-cap - qi) / pi
-            if h < hi:
-                hi = h
-            if l_ > lo:
-                lo = l_
-    c = min(max(cm, lo), max(lo, hi))
-    tau = [ai + bi * c for ai, bi in zip(a, b)]
-    obj = 0.0
-    for x, si in zip(tau, sl):
-        if abs(x) / si > obj:
-            obj = abs(x) / si
-    if not (obj - lb <= tol * obj or obj == 0.0) or not math.isfinite(sum(tau)):
-        return None
-    return tau, lb, (hi - lo if hi > lo else 0.0) * pmax <= _UNIQUE_RTOL * t
-
-
-def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
-    """The single paths on j and w scaled by powers of two to unit magnitude (exact), for
-    data whose products would overflow or underflow; None for non-finite or zero data.
-    The scaled data pass the range tests (max|j| and max|w| in [0.25, 1)): no recursion."""
-    jm, wm = float(np.abs(j).max()), float(np.abs(w).max())
-    if not (0.0 < jm < math.inf and wm < math.inf):
-        return None
-    ej = math.frexp(jm)[1]
-    ew = math.frexp(wm / jm)[1] if wm > 0.0 else 0  # tau ~ w / j
-    out = _single_any(np.ldexp(j, -ej), np.ldexp(w, -ej - ew), s, tol)
-    if out is None:
-        return None
-    tau, lb, unique = out
-    tau = [math.ldexp(x, ew) for x in tau]
-    if not math.isfinite(sum(tau)):
-        return None
-    return tau, math.ldexp(lb, ew), unique
-
-
-def _single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
-    """The ``single`` hook: planar closed form, else the SVD variant, for r = 1 only."""
-    m, n = j.shape
-    if n != m + 1:
-        return None
-    if s is not None:
-        sl = s.tolist()
-        if not 1e-30 < min(sl) <= max(sl) < 1e30:
-            return None  # the general route normalises the weights
-    if m in (2, 3):
-        return _single_planar(j, w, s, tol)
-    return _single(j, w, s, tol)
-
-
-def _gesdd(j):
-    from scipy.linalg import lapack
-
-    global _gesdd
-    _gesdd = lapack.dgesdd  # bind once: the first call pays the import
-    return _gesdd(j)
-
-
 register(
     MethodRecord(
         "minmax",
         minmax,
-        single=_single_any,
+        single=single_any,
         bounds=True,
         label="min-max",
         color="#d62728",

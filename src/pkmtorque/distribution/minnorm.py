@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._linalg import check_actuation, regular
-from .core import MethodResult, Problem
+from .problem import MethodResult, Problem
 from .registry import register_method
 
 __all__ = ["minnorm", "weighted"]

@@ -23,7 +23,7 @@ import numpy as np
 from pkmtorque.errors import InputError
 
 from ._linalg import check_actuation, drop_keep, solve_square
-from .core import MethodResult, Problem
+from .problem import MethodResult, Problem
 from .registry import register_method
 
 __all__ = ["nullspace", "particular_and_null", "best_coefficient", "rref_null_vector"]

@@ -21,7 +21,7 @@ from pkmtorque.errors import InputError, NameNotFound
 if TYPE_CHECKING:
     import numpy as np
 
-    from .core import MethodResult, Problem
+    from .problem import MethodResult, Problem
 
 __all__ = [
     "MethodRecord",

@@ -18,9 +18,9 @@ import numpy as np
 
 from .. import distribution
 from .. import paths as _paths
+from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound, ShapeError, SingularityError
 from ..kinematics import track
-from ..actuation import singularity_error
 
 __all__ = [
     "DEFAULT_METHODS",
