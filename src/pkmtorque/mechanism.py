@@ -30,16 +30,9 @@ from .configuration import (
 )
 from .errors import InputError, NameNotFound, ShapeError, as_float_array
 from .loops import LoopConstraint
-from .model import add_frames, build_tree, config_from_mapping, frame_id, make_loops
-from .spec import (
-    TASK_COORDINATES,
-    MechanismSpec,
-    build_mjcf_tree,
-    parse_task,
-    read_any,
-    resolve_path,
-)
-from .structure import Analysis, analyse, unheld_floating_joints
+from .model import build_model, config_from_mapping, frame_id
+from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
+from .structure import Analysis, analyse, task_problem, unheld_floating_joints
 from .task import TaskBlock, TaskMap
 
 __all__ = ["Mechanism", "Actuation", "Analysis", "load"]
@@ -182,12 +175,7 @@ class Mechanism:
             end_effector: override (or supply) the end-effector frame.
             task: override (or supply) the task coordinates.
         """
-        if spec.model_format == "mjcf":
-            model = build_mjcf_tree(spec.model_file)
-        else:
-            model = build_tree(spec.model_file, spec.model_format)
-        add_frames(model, spec.frames, spec)
-        loops = make_loops(model, spec)
+        model, loops = build_model(spec)
         if end_effector is not None and not isinstance(end_effector, str):
             raise InputError(f"expected a frame name, got {end_effector!r}", key="end_effector")
         task = parse_task(task, "task") if task is not None else None
@@ -251,39 +239,19 @@ class Mechanism:
 
     def _check_task(self) -> None:
         """Every task coordinate must be movable, and their number must equal the DOF."""
-        an = self.analysis
         if self.task_map is None:
             return
-        g = an.null_basis
-        jeg = self.task_jacobian(self.q0) @ g
-        scale = max(1.0, float(np.abs(jeg).max()) if jeg.size else 1.0)
-        for t, nrm in zip(self.task, np.linalg.norm(jeg, axis=1)):
-            if nrm < self.rank_tol * scale:
-                full = self.ee_jacobian(self.q0) @ g
-                movable = [
-                    c
-                    for c, row in zip(TASK_COORDINATES, full)
-                    if np.linalg.norm(row) > self.rank_tol * scale
-                ]
-                raise self._err(
-                    "end_effector.task",
-                    f"the mechanism cannot move task coordinate '{t}' at "
-                    f"'{self.end_effector}' (it moves: {', '.join(movable)})",
-                )
-        if self.n_actuated < an.dof:
-            raise self._err(
-                "actuated",
-                f"{self.n_actuated} actuators for {an.dof} degrees of freedom: the mechanism is "
-                "under-actuated (j maps actuator efforts onto the task; it needs at least as "
-                "many actuators as degrees of freedom)",
-            )
-        if len(self.task) != an.dof:
-            raise self._err(
-                "end_effector.task",
-                f"{len(self.task)} task coordinates ({', '.join(self.task)}) but "
-                f"the mechanism has {an.dof} degrees of freedom at "
-                f"'{self.end_effector}' (mobility {an.mobility}, idle {an.idle})",
-            )
+        problem = task_problem(
+            self.analysis,
+            self.task_jacobian(self.q0),
+            self.ee_jacobian(self.q0),
+            self.task,
+            self.end_effector,
+            self.n_actuated,
+            self.rank_tol,
+        )
+        if problem is not None:
+            raise self._err(*problem)
 
     def _square_rows(self) -> np.ndarray:
         """Rows of [J_c; J_e] at q0 that form a square nonsingular system (empty if none).

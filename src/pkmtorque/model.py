@@ -18,9 +18,11 @@ import pinocchio as pin
 from .configuration import set_joint
 from .errors import InputError, MechanismFileError, NameNotFound
 from .loops import LoopConstraint, make_loop
+from .spec.mjcf import build_mjcf_tree
 from .spec.schema import FrameDecl, MechanismSpec
 
 __all__ = [
+    "build_model",
     "build_tree",
     "add_frames",
     "frame_id",
@@ -174,3 +176,13 @@ def config_from_mapping(
         except InputError as exc:
             raise (exc if spec is None else spec.error(key, exc.detail)) from None
     return q
+
+
+def build_model(spec: MechanismSpec) -> tuple[pin.Model, list[LoopConstraint]]:
+    """The spanning tree of a description (URDF or MJCF), its declared frames and its loops."""
+    if spec.model_format == "mjcf":
+        model = build_mjcf_tree(spec.model_file)
+    else:
+        model = build_tree(spec.model_file, spec.model_format)
+    add_frames(model, spec.frames, spec)
+    return model, make_loops(model, spec)

@@ -14,8 +14,9 @@ import numpy as np
 import pinocchio as pin
 
 from .actuation import null_space
+from .spec.schema import TASK_COORDINATES
 
-__all__ = ["Analysis", "analyse", "unheld_floating_joints"]
+__all__ = ["Analysis", "analyse", "task_problem", "unheld_floating_joints"]
 
 
 @dataclass
@@ -73,3 +74,53 @@ def unheld_floating_joints(model: pin.Model, fids: list[int]) -> list[str]:
         for jid in range(1, model.njoints)
         if model.joints[jid].nv == 6 and jid not in held
     ]
+
+
+def task_problem(
+    an: Analysis,
+    je: np.ndarray,
+    je6: np.ndarray,
+    task: tuple[str, ...],
+    frame: str,
+    n_actuated: int,
+    rank_tol: float,
+) -> tuple[str, str] | None:
+    """What is wrong with a task at the seed, as ``(key, message)``, or ``None``.
+
+    Every task coordinate must be movable, the actuators at least as many as the degrees of
+    freedom, and the task coordinates exactly as many.
+
+    Args:
+        an: the analysis at the seed.
+        je: the task rows of the end-effector Jacobian there (m, nv).
+        je6: the whole end-effector Jacobian (6, nv), to say what the mechanism can move.
+    """
+    g = an.null_basis
+    jeg = je @ g
+    scale = max(1.0, float(np.abs(jeg).max()) if jeg.size else 1.0)
+    for t, nrm in zip(task, np.linalg.norm(jeg, axis=1)):
+        if nrm < rank_tol * scale:
+            movable = [
+                c
+                for c, row in zip(TASK_COORDINATES, je6 @ g)
+                if np.linalg.norm(row) > rank_tol * scale
+            ]
+            return (
+                "end_effector.task",
+                f"the mechanism cannot move task coordinate '{t}' at '{frame}' (it moves: "
+                f"{', '.join(movable)})",
+            )
+    if n_actuated < an.dof:
+        return (
+            "actuated",
+            f"{n_actuated} actuators for {an.dof} degrees of freedom: the mechanism is "
+            "under-actuated (j maps actuator efforts onto the task; it needs at least as "
+            "many actuators as degrees of freedom)",
+        )
+    if len(task) != an.dof:
+        return (
+            "end_effector.task",
+            f"{len(task)} task coordinates ({', '.join(task)}) but the mechanism has {an.dof} "
+            f"degrees of freedom at '{frame}' (mobility {an.mobility}, idle {an.idle})",
+        )
+    return None
