@@ -31,6 +31,7 @@ __all__ = [
     "Actuation",
     "ActuationSolver",
     "null_space",
+    "independent_rows",
     "square_rows",
     "singularity_error",
     "ROUTES",
@@ -76,16 +77,25 @@ def null_space(a: np.ndarray, tol: float) -> tuple[np.ndarray, int, np.ndarray]:
     return vt[rank:].T.copy(), rank, s
 
 
-def square_rows(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Rows of ``a`` (k, nv) forming a nonsingular square system, picked by a QR with column
-    pivoting of ``a^T``; empty when ``a`` has rank below nv (idle motions, say).
+def independent_rows(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Rows of ``a`` (k, nv) of full row rank spanning its row space, picked by a QR with
+    column pivoting of ``a^T`` (sorted).
 
     A planar mechanism's point loops give identically zero rows: this is how they go.
     """
+    if a.shape[0] == 0:
+        return np.zeros(0, int)
     _, r, piv = scipy.linalg.qr(a.T, pivoting=True, mode="economic")
     d = np.abs(np.diag(r))
     rank = int(np.sum(d > tol * max(1.0, d[0]))) if d.size else 0
-    return np.sort(piv[:rank]) if rank == a.shape[1] else np.zeros(0, int)
+    return np.sort(piv[:rank])
+
+
+def square_rows(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Rows of ``a`` (k, nv) forming a nonsingular square system (:func:`independent_rows`);
+    empty when ``a`` has rank below nv (idle motions, say)."""
+    rows = independent_rows(a, tol)
+    return rows if rows.size == a.shape[1] else np.zeros(0, int)
 
 
 def singularity_error(
@@ -124,15 +134,25 @@ def singularity_error(
 class ActuationSolver:
     """j from stacked loop and task Jacobians, for one mechanism's structure.
 
+    Routes: ``svd`` (null space of J_c by SVD, pseudo-inverse of J_e G: general, tells the
+    kinds of singularity apart) and the system route ``B = A^+ [0; I]`` on the rows ``rows``
+    of ``A = [J_c; J_e]`` that are independent at the reference configuration: B spans the
+    loop-closing velocities of least norm with ``J_e B = I``, so ``j = (S B)^T`` (the same j:
+    ``G (J_e G)^+`` is that least-norm map), and the singular values of J_e G are those of
+    ``(B^T B)^(-1/2)``. Square where there are no idle motions (one solve), least-norm per block
+    otherwise; solved block by block (:class:`~pkmtorque.kinematics.blocks.BlockSolver`) where
+    the sparsity allows. Samples the system route finds singular are classified by the SVD route.
+
     Args:
         nv: velocity dimension.
         nc: number of loop equations.
         actuator_dofs: the velocity indices of the actuated joints (order of j's columns).
         constraint_rank: the rank of the loop Jacobian at the reference configuration.
-        rows: rows of ``[J_c; J_e]`` that form a square nonsingular system there (empty
-            where none does: idle motions; the square route is then unavailable).
+        rows: independent rows of ``[J_c; J_e]`` there, every task row among them (else
+            empty: the system route is unavailable).
         rank_tol: relative tolerance on singular values for the constraint rank.
         singular_tol: relative smallest singular value below which j or J_e G is singular.
+        solver: a block solver for ``A[rows]`` (``None``: dense solves).
     """
 
     def __init__(
@@ -145,16 +165,19 @@ class ActuationSolver:
         rows: np.ndarray,
         rank_tol: float,
         singular_tol: float,
+        solver=None,
     ):
         self.nv, self.nc = nv, nc
         self.actuator_dofs = np.asarray(actuator_dofs, dtype=int)
         self.constraint_rank = constraint_rank
         self.rows = np.asarray(rows, dtype=int)
         self.rank_tol, self.singular_tol = rank_tol, singular_tol
+        self.solver = solver
 
     @property
     def has_square_route(self) -> bool:
-        return self.rows.size > 0
+        """Whether the system is square (no idle motions): the ``square`` route."""
+        return self.rows.size == self.nv
 
     def __call__(self, jc: np.ndarray, je: np.ndarray, route: str = "auto") -> Actuation:
         """j for (N, nc, nv) loop and (N, m, nv) task Jacobians.
@@ -162,21 +185,29 @@ class ActuationSolver:
         Args:
             jc: loop Jacobians.
             je: task rows of the end-effector Jacobians (twists).
-            route: ``"svd"``, ``"square"`` or ``"auto"`` (square where it applies).
+            route: ``"svd"``, ``"square"`` (no idle motions only) or ``"auto"`` (the system
+                route where it applies).
         """
         if route not in ROUTES:
             raise InputError(
                 f"unknown '{route}' (valid: {', '.join(ROUTES)})", key="route", value=route
             )
-        if route != "svd" and self.has_square_route:
-            return self._square(jc, je)
-        if route == "square":
+        if route == "square" and not self.has_square_route:
             raise InputError(
                 "route 'square' needs a square system: this mechanism has idle "
                 "motions or dependent task rows",
                 key="route",
             )
-        return self._svd(jc, je)
+        if route == "svd" or not self.rows.size:
+            return self._svd(jc, je)
+        act = self._system(jc, je)
+        bad = np.flatnonzero(act.singular != "")
+        if bad.size and not self.has_square_route:
+            # the SVD route tells the kinds apart (a rank change of J_c, of J_e G, of j)
+            sub = self._svd(jc[bad], je[bad])
+            act.j[bad], act.singular[bad] = sub.j, sub.singular
+            act.sigma_min[bad], act.sigma_task[bad] = sub.sigma_min, sub.sigma_task
+        return act
 
     def _svd(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
         n_samples = jc.shape[0]
@@ -212,39 +243,57 @@ class ActuationSolver:
         j[flags != ""] = np.nan
         return Actuation(j, sigma_min, sigma_task, flags.astype(str))
 
-    def _square(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
-        """j from the square system A = [J_c (independent rows); J_e], no null-space SVD.
-
-        B = A^-1 [0; I] spans the loop-closing velocities with J_e B = I, so (no idle
-        motions) j = (S B)^T, and the singular values of J_e G (G orthonormal) are those of
-        (B^T B)^(-1/2): the same j, sigma_min and sigma_task as the SVD route. A rank change
-        of J_c makes A singular and is flagged ``task``.
-        """
+    def _system(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
+        """j from B = A^+ [0; I] on the independent rows (see the class docstring)."""
         rows = self.rows
         a = np.concatenate([jc, je], axis=1)[:, rows]
-        n, nv, m = a.shape[0], self.nv, je.shape[1]
-        rhs = np.zeros((nv, m))
+        n, m = a.shape[0], je.shape[1]
+        rhs = np.zeros((len(rows), m))
         task_rows = np.flatnonzero(rows >= self.nc)
         rhs[task_rows, rows[task_rows] - self.nc] = 1.0
+        rhs = np.broadcast_to(rhs, (n,) + rhs.shape)
         flags = np.full(n, "", dtype=object)
         with np.errstate(all="ignore"):
+            ok = np.ones(n, bool)
             try:
-                b = np.linalg.solve(a, np.broadcast_to(rhs, (n, nv, m)))
-                cond_ok = np.ones(n, bool)
+                b = self._solve(a, rhs)
             except np.linalg.LinAlgError:  # an exactly singular sample: set it aside
-                cond_ok = np.abs(np.linalg.det(a)) > 0
-                a = np.where(cond_ok[:, None, None], a, np.eye(nv))
-                b = np.linalg.solve(a, np.broadcast_to(rhs, (n, nv, m)))
+                ok = _regular(a, self.has_square_route)
+                b = np.full((n, self.nv, m), np.nan)
+                if ok.any():
+                    b[ok] = self._solve(a[ok], rhs[ok])
+            ok &= np.isfinite(b).all(axis=(1, 2))
+            b = np.where(ok[:, None, None], b, 0.0)
             j = np.swapaxes(b[:, self.actuator_dofs, :], 1, 2)
             lam_b = np.linalg.eigvalsh(np.swapaxes(b, 1, 2) @ b)
-            sigma_task = np.where(cond_ok, 1.0 / np.sqrt(lam_b[:, -1]), 0.0)
+            sigma_task = np.where(ok, 1.0 / np.sqrt(lam_b[:, -1]), 0.0)
             sigma_task_max = 1.0 / np.sqrt(np.maximum(lam_b[:, 0], 1e-300))
             # singular values of j itself (not of j j^T, whose eigenvalues lose half the
             # digits: a rank-deficient j must come out below singular_tol)
-            sj = np.linalg.svd(np.where(np.isfinite(j), j, 0.0), compute_uv=False)
+            sj = np.linalg.svd(j, compute_uv=False)
         sigma_min, sigma_max = sj[:, -1], sj[:, 0]
-        flags[(sigma_task <= self.singular_tol * sigma_task_max) | ~cond_ok] = "task"
+        flags[(sigma_task <= self.singular_tol * sigma_task_max) | ~ok] = "task"
         flags[(flags == "") & (sigma_min <= self.singular_tol * sigma_max)] = "actuation"
+        if not self.has_square_route and self.nc:
+            # a dependent loop row that became independent: J_c gained rank
+            gap = np.abs(jc @ b).max(axis=(1, 2))
+            scale = np.abs(jc).max(axis=(1, 2)) * np.abs(b).max(axis=(1, 2))
+            flags[(flags == "") & (gap > 1e-8 * np.maximum(scale, 1e-300))] = "constraint"
         j = np.array(j)
         j[flags != ""] = np.nan
-        return Actuation(j, sigma_min, sigma_task, flags.astype(str))
+        return Actuation(j, sigma_min, np.where(ok, sigma_task, 0.0), flags.astype(str))
+
+    def _solve(self, a: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        if self.solver is not None:
+            return self.solver.solve(a, rhs)
+        if self.has_square_route:
+            return np.linalg.solve(a, rhs)
+        at = np.swapaxes(a, 1, 2)
+        return at @ np.linalg.solve(a @ at, rhs)
+
+
+def _regular(a: np.ndarray, square: bool) -> np.ndarray:
+    """Samples whose system has full row rank (exactly: a nonzero determinant)."""
+    if square:
+        return np.abs(np.linalg.det(a)) > 0
+    return np.abs(np.linalg.det(a @ np.swapaxes(a, 1, 2))) > 0

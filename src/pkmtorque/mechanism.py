@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import kinematics
-from .actuation import Actuation, ActuationSolver, singularity_error, square_rows
+from .actuation import Actuation, ActuationSolver, independent_rows, singularity_error
 from .configuration import (
     check_configuration,
     check_position_limits,
@@ -29,6 +29,7 @@ from .configuration import (
     unit_blocks,
 )
 from .errors import InputError, NameNotFound, ShapeError, as_float_array
+from .kinematics.blocks import BlockSolver, structural_pattern
 from .loops import LoopConstraint
 from .model import build_model, config_from_mapping, frame_id
 from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
@@ -149,14 +150,17 @@ class Mechanism:
         self.q0.flags.writeable = False
         self.analysis = self.analyse(self.q0)
         self._check_task()
+        self._rows = self._system_rows()
+        self._blocks = self._block_solver()
         self._solver = ActuationSolver(
             nv=self.nv,
             nc=self.nc,
             actuator_dofs=self._act_v,
             constraint_rank=self.analysis.constraint_rank,
-            rows=self._square_rows(),
+            rows=self._rows,
             rank_tol=self.rank_tol,
             singular_tol=self.singular_tol,
+            solver=self._blocks,
         )
 
     # ------------------------------------------------------------------ construction
@@ -253,18 +257,47 @@ class Mechanism:
         if problem is not None:
             raise self._err(*problem)
 
-    def _square_rows(self) -> np.ndarray:
-        """Rows of [J_c; J_e] at q0 that form a square nonsingular system (empty if none).
+    def _system_rows(self) -> np.ndarray:
+        """Independent rows of [J_c; J_e] at q0, every task row among them (else empty).
 
         A planar mechanism's point loops give identically zero rows; a QR with column
-        pivoting on the transpose picks independent ones. Empty when there are idle
-        motions (the system is then not square) or a task row would be dropped.
+        pivoting on the transpose picks independent ones.
         """
-        if self.task_map is None or self.idle != 0:
+        if self.task_map is None:
             return np.zeros(0, int)
-        rows = square_rows(np.vstack(self.jacobians(self.q0)))
-        ok = rows.size and np.sum(rows >= self.nc) == len(self.task)
-        return rows if ok else np.zeros(0, int)
+        rows = independent_rows(np.vstack(self.jacobians(self.q0)))
+        return rows if np.sum(rows >= self.nc) == len(self.task) else np.zeros(0, int)
+
+    def _block_solver(self) -> BlockSolver | None:
+        """The block solver of the system's rows, where its blocks reproduce a dense
+        minimum-norm solve at q0 (else ``None``)."""
+        rows = self._rows
+        if not rows.size:
+            return None
+        groups = [(lp.fid_a, lp.fid_b) for lp in self.loops]
+        groups += [(b.fid,) for b in self.task_map.blocks]
+        sizes = [lp.size for lp in self.loops] + [b.size for b in self.task_map.blocks]
+        solver = BlockSolver(structural_pattern(self.model, groups, sizes)[rows])
+        if not solver.usable:
+            return None
+        a = np.vstack(self.jacobians(self.q0))[rows][None]
+        rhs = np.random.default_rng(0).normal(size=(1, rows.size))
+        try:
+            ok = np.allclose(solver.solve(a, rhs), (np.linalg.pinv(a) @ rhs[..., None])[..., 0])
+        except np.linalg.LinAlgError:
+            ok = False
+        return solver if ok else None
+
+    @property
+    def system_rows(self) -> np.ndarray:
+        """Rows of ``[J_c; J_e]`` (and of the IK system) that are independent at ``q0``
+        (every task row among them; empty where none are): the solved equations."""
+        return self._rows
+
+    @property
+    def system_solver(self) -> BlockSolver | None:
+        """The block-by-block minimum-norm solver of the system's rows (``None``: dense)."""
+        return self._blocks
 
     # ------------------------------------------------------------------ structure
     @property

@@ -163,6 +163,22 @@ def _hermite_guess(mech, bk, targets, coarse, q_c, a_c, wraps) -> np.ndarray:
     return bk.integrate(q_c[seg], delta)
 
 
+def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | None:
+    """The minimum-norm Newton steps A^+ F for N samples: on the system's independent rows,
+    block by block where the mechanism's structure allows (``None`` where a block is
+    singular at some sample)."""
+    rows = mech.system_rows
+    if not rows.size:
+        return (np.linalg.pinv(a, rcond=1e-10) @ f[..., None])[..., 0]
+    try:
+        if mech.system_solver is not None:
+            return mech.system_solver.solve(a[:, rows], f[:, rows])
+        at = np.swapaxes(a[:, rows], 1, 2)
+        return (at @ np.linalg.solve(a[:, rows] @ at, f[:, rows, None]))[..., 0]
+    except np.linalg.LinAlgError:
+        return None
+
+
 def _track_batched(mech: Mechanism, targets: np.ndarray, q0) -> PathResult | None:
     """The batched route; ``None`` where it does not apply or its checks fail."""
     bk = mech.batch
@@ -179,22 +195,22 @@ def _track_batched(mech: Mechanism, targets: np.ndarray, q0) -> PathResult | Non
     sys0 = KinematicSystem(mech, "ik", target=targets[0])
     _, a0 = sys0(q_c[0])
     sig0 = sys0.signature(a0)
-    rows = sys0.rows
+    square = sys0.rows  # the working mode's rows (empty with idle motions)
     for _ in range(8):
         ev = bk.evaluate(qs, targets)
         err = np.abs(ev.f).max(axis=1)
         if err.max() < mech.tol:
             break
-        if rows.size:
-            dq = -np.linalg.solve(ev.a[:, rows], ev.f[:, rows, None])[..., 0]
-        else:
-            dq = -(np.linalg.pinv(ev.a, rcond=1e-10) @ ev.f[..., None])[..., 0]
+        step = _newton_step(mech, ev.a, ev.f)
+        if step is None:
+            return None
+        dq = -step
         dq[err < mech.tol] = 0.0
         qs = bk.integrate(qs, dq)
     else:
         return None
     # same working mode everywhere, small corrections, and Pinocchio agrees
-    if rows.size and np.any(np.sign(np.linalg.det(ev.a[:, rows])) != sig0):
+    if square.size and np.any(np.sign(np.linalg.det(ev.a[:, square])) != sig0):
         return None
     corr = np.linalg.norm(bk.difference(q_guess, qs), axis=1)
     step = np.linalg.norm(np.gradient(qs, axis=0), axis=1) if n > 1 else np.zeros(n)

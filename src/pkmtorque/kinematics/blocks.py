@@ -1,0 +1,265 @@
+"""Minimum-norm solutions of the kinematic systems, block by block.
+
+The system matrix ``A = [J_c; J_task]`` of a parallel mechanism is sparse in a fixed pattern:
+a leg's loop rows involve only that leg's joints and the platform's, the task rows only the
+platform's. Permuted to block-triangular form (Dulmage-Mendelsohn), the square part splits into
+small diagonal blocks (the platform, then one block per leg) solved one after the other, and
+the underdetermined part (idle motions: a rod's spin) into independent blocks solved for their
+minimum norm. For the 8-UPS platform a (30 x 30) solve becomes one (6 x 6) and eight (3 x 3)
+ones; batched over N configurations that is several times faster, with the same result as a
+dense ``pinv(A) b`` (the minimum-norm solution: the square part is unique, and the
+underdetermined blocks share no column with any other row).
+
+The decomposition is structural (the sparsity pattern, from the kinematic tree), computed once
+per mechanism with ``scipy.sparse.csgraph`` (maximum bipartite matching and strongly
+connected components).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
+
+__all__ = ["BlockSolver", "Block", "small_solve", "structural_pattern"]
+
+
+def structural_pattern(model: pin.Model, row_frames: list[tuple[int, ...]], sizes: list[int]):
+    """Where the system matrix can be non-zero: a row group (a loop, a task block) involves
+    the velocities of the joints that support its frames.
+
+    Args:
+        model: the Pinocchio model.
+        row_frames: per row group, the frame ids it involves (a loop's two frames, a task
+            block's frame).
+        sizes: per row group, its number of rows.
+
+    Returns:
+        (sum(sizes), nv) booleans.
+    """
+    out = np.zeros((sum(sizes), model.nv), dtype=bool)
+    row = 0
+    for fids, size in zip(row_frames, sizes):
+        for fid in fids:
+            for jid in model.supports[model.frames[fid].parentJoint]:
+                if jid > 0:
+                    jm = model.joints[jid]
+                    out[row : row + size, jm.idx_v : jm.idx_v + jm.nv] = True
+        row += size
+    return out
+
+
+@dataclass(frozen=True)
+class Block:
+    """One block of the decomposition.
+
+    Attributes:
+        rows: its rows of A.
+        cols: its columns (the unknowns it determines).
+        known: columns of earlier blocks that its rows involve (already solved).
+        square: whether rows and columns are as many (else: more columns, minimum norm).
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    known: np.ndarray
+    square: bool
+
+
+class BlockSolver:
+    """Block-triangular minimum-norm solver for one sparsity pattern.
+
+    Args:
+        pattern: (r, c) booleans, True where A may be non-zero (r <= c).
+
+    Attributes:
+        blocks: the blocks in solving order; empty when the pattern is structurally rank
+            deficient (:attr:`usable` False: use a dense solver).
+    """
+
+    def __init__(self, pattern: np.ndarray):
+        pattern = np.asarray(pattern, dtype=bool)
+        self.shape = pattern.shape
+        self.blocks: list[Block] = []
+        self._plan: list | None = None
+        r, c = pattern.shape
+        if r == 0 or r > c:
+            return
+        match = maximum_bipartite_matching(sp.csr_matrix(pattern), perm_type="column")
+        if np.any(match < 0):
+            return  # a row with no column of its own: structurally singular
+        row_of = np.full(c, -1)
+        row_of[match] = np.arange(r)
+        # underdetermined part: columns reached from unmatched columns by alternating paths
+        h_cols, h_rows = set(np.flatnonzero(row_of < 0)), set()
+        todo = list(h_cols)
+        while todo:
+            col = todo.pop()
+            for row in np.flatnonzero(pattern[:, col]):
+                if row not in h_rows:
+                    h_rows.add(int(row))
+                    nxt = int(match[row])
+                    if nxt not in h_cols:
+                        h_cols.add(nxt)
+                        todo.append(nxt)
+        s_cols = np.array([k for k in range(c) if k not in h_cols], dtype=int)
+        self.blocks = self._square_blocks(pattern, match, row_of, s_cols)
+        self.blocks += self._free_blocks(pattern, sorted(h_rows), sorted(h_cols), s_cols)
+
+    @property
+    def usable(self) -> bool:
+        return bool(self.blocks)
+
+    @staticmethod
+    def _square_blocks(pattern, match, row_of, s_cols) -> list[Block]:
+        """Strongly connected components of 'the row matched to column u involves column v',
+        in an order where every block comes after the blocks it involves."""
+        if s_cols.size == 0:
+            return []
+        pos = {int(k): i for i, k in enumerate(s_cols)}
+        edges = [
+            (pos[int(u)], pos[int(v)])
+            for u in s_cols
+            for v in np.flatnonzero(pattern[row_of[u]])
+            if int(v) in pos and v != u
+        ]
+        n = s_cols.size
+        ij = np.array(edges, dtype=int).reshape(-1, 2)
+        graph = sp.csr_matrix((np.ones(len(ij)), (ij[:, 0], ij[:, 1])), shape=(n, n))
+        k, labels = connected_components(graph, directed=True, connection="strong")
+        deps = {a: set() for a in range(k)}
+        for u, v in ij:
+            if labels[u] != labels[v]:
+                deps[labels[u]].add(labels[v])
+        order, seen = [], set()
+
+        def visit(a):  # dependencies first (depth-first post-order)
+            seen.add(a)
+            for b in sorted(deps[a]):
+                if b not in seen:
+                    visit(b)
+            order.append(a)
+
+        for a in range(k):
+            if a not in seen:
+                visit(a)
+        blocks, solved = [], set()
+        for a in order:
+            cols = s_cols[labels == a]
+            rows = np.sort(row_of[cols])
+            involved = set(np.flatnonzero(pattern[rows].any(axis=0)).tolist())
+            known = np.array(sorted((involved - set(cols.tolist())) & solved), dtype=int)
+            blocks.append(Block(rows, np.sort(cols), known, True))
+            solved |= set(cols.tolist())
+        return blocks
+
+    @staticmethod
+    def _free_blocks(pattern, h_rows, h_cols, s_cols) -> list[Block]:
+        """Connected components of the underdetermined part (each solved for minimum norm)."""
+        if not h_cols:
+            return []
+        rows, cols = np.array(h_rows, dtype=int), np.array(h_cols, dtype=int)
+        sub = pattern[np.ix_(rows, cols)] if rows.size else np.zeros((0, cols.size), bool)
+        nr, nc = rows.size, cols.size
+        graph = sp.bmat([[None, sp.csr_matrix(sub)], [sp.csr_matrix(sub.T), None]])
+        k, labels = connected_components(graph, directed=False)
+        blocks = []
+        for a in range(k):
+            br = rows[labels[:nr] == a]
+            bc = cols[labels[nr:] == a]
+            known = np.array([v for v in s_cols if br.size and pattern[br, v].any()], dtype=int)
+            blocks.append(Block(br, bc, known, False))
+        return blocks
+
+    def _stages(self) -> list[list[Block]]:
+        """The blocks grouped into stages of mutually independent blocks of one shape (solved
+        together in one batched call), each stage after every block it involves."""
+        level: dict[int, int] = {}
+        owner = {}
+        for k, blk in enumerate(self.blocks):
+            deps = {owner[c] for c in blk.known.tolist()}
+            level[k] = 1 + max((level[d] for d in deps), default=-1)
+            for c in blk.cols.tolist():
+                owner[c] = k
+        groups: dict[tuple, list[Block]] = {}
+        for k, blk in enumerate(self.blocks):
+            key = (level[k], blk.square, blk.rows.size, blk.cols.size, blk.known.size)
+            groups.setdefault(key, []).append(blk)
+        return [groups[key] for key in sorted(groups)]
+
+    def solve(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The minimum-norm x with ``a x = b`` for (N, r, c) matrices and (N, r, k) or (N, r)
+        right-hand sides, block by block.
+
+        Raises:
+            numpy.linalg.LinAlgError: a diagonal block is singular at some sample (the caller
+                decides what that means).
+        """
+        if self._plan is None:
+            self._plan = []
+            for stage in self._stages():
+                rows = np.stack([blk.rows for blk in stage])
+                cols = np.stack([blk.cols for blk in stage])
+                known = bool(stage[0].known.size)
+                self._plan.append((rows, cols, known, stage[0].square))
+        vector = b.ndim == 2
+        if vector:
+            b = b[..., None]
+        n, _, c = a.shape
+        k = b.shape[2]
+        x = np.zeros((n, c, k))
+        for rows, cols, known, square in self._plan:
+            nb, r = rows.shape
+            if r == 0:
+                continue
+            flat = rows.reshape(-1)
+            rhs = b[:, flat]
+            if known:  # x holds the solved columns and zeros elsewhere
+                rhs = rhs - a[:, flat] @ x
+            m = a[:, rows[:, :, None], cols[:, None, :]].reshape(n * nb, r, cols.shape[1])
+            rhs = rhs.reshape(n * nb, r, k)
+            if square:
+                sol = small_solve(m, rhs)
+            else:  # minimum norm: m^T (m m^T)^-1 rhs
+                mt = np.swapaxes(m, -1, -2)
+                sol = mt @ small_solve(m @ mt, rhs)
+            x[:, cols.reshape(-1)] = sol.reshape(n, -1, k)
+        return x[..., 0] if vector else x
+
+
+def small_solve(m: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``solve(m, b)`` for stacked (K, r, r) matrices: closed forms (adjugate) for r <= 3,
+    where LAPACK's per-matrix overhead would dominate, else ``numpy.linalg.solve``.
+
+    Raises:
+        numpy.linalg.LinAlgError: some matrix is exactly singular (as numpy's solve does).
+    """
+    r = m.shape[-1]
+    if r > 3:
+        return np.linalg.solve(m, b)
+    if r == 1:
+        det = m[:, 0, 0]
+        adj = np.ones_like(m)
+    elif r == 2:
+        det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+        adj = np.empty_like(m)
+        adj[:, 0, 0], adj[:, 1, 1] = m[:, 1, 1], m[:, 0, 0]
+        adj[:, 0, 1], adj[:, 1, 0] = -m[:, 0, 1], -m[:, 1, 0]
+    else:
+        adj = np.empty_like(m)
+        adj[:, 0, 0] = m[:, 1, 1] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 1]
+        adj[:, 0, 1] = m[:, 0, 2] * m[:, 2, 1] - m[:, 0, 1] * m[:, 2, 2]
+        adj[:, 0, 2] = m[:, 0, 1] * m[:, 1, 2] - m[:, 0, 2] * m[:, 1, 1]
+        adj[:, 1, 0] = m[:, 1, 2] * m[:, 2, 0] - m[:, 1, 0] * m[:, 2, 2]
+        adj[:, 1, 1] = m[:, 0, 0] * m[:, 2, 2] - m[:, 0, 2] * m[:, 2, 0]
+        adj[:, 1, 2] = m[:, 0, 2] * m[:, 1, 0] - m[:, 0, 0] * m[:, 1, 2]
+        adj[:, 2, 0] = m[:, 1, 0] * m[:, 2, 1] - m[:, 1, 1] * m[:, 2, 0]
+        adj[:, 2, 1] = m[:, 0, 1] * m[:, 2, 0] - m[:, 0, 0] * m[:, 2, 1]
+        adj[:, 2, 2] = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+        det = m[:, 0, 0] * adj[:, 0, 0] + m[:, 0, 1] * adj[:, 1, 0] + m[:, 0, 2] * adj[:, 2, 0]
+    if not np.all(det != 0):
+        raise np.linalg.LinAlgError("Singular matrix")
+    return (adj @ b) / det[:, None, None]
