@@ -162,8 +162,10 @@ class BlockSolver:
         if not h_cols:
             return []
         rows, cols = np.array(h_rows, dtype=int), np.array(h_cols, dtype=int)
-        sub = pattern[np.ix_(rows, cols)] if rows.size else np.zeros((0, cols.size), bool)
-        nr, nc = rows.size, cols.size
+        if rows.size == 0:  # columns no row involves: they stay zero (least norm)
+            return [Block(rows, cols, np.zeros(0, int), False)]
+        sub = pattern[np.ix_(rows, cols)]
+        nr = rows.size
         graph = sp.bmat([[None, sp.csr_matrix(sub)], [sp.csr_matrix(sub.T), None]])
         k, labels = connected_components(graph, directed=False)
         blocks = []

@@ -1,0 +1,72 @@
+"""The block solver gives the dense minimum-norm solution, on random sparse patterns and on
+the bundled mechanisms' systems."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pkmtorque as pk
+from pkmtorque.kinematics.blocks import BlockSolver, small_solve
+
+
+def _dense(a, b):
+    return (np.linalg.pinv(a) @ b[..., None])[..., 0]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(1, 7), st.integers(0, 4), st.integers(0, 2**31 - 1), st.floats(0.05, 0.6))
+def test_random_patterns_match_the_dense_least_norm_solution(r, extra, seed, density):
+    rng = np.random.default_rng(seed)
+    c = r + extra
+    pattern = rng.random((r, c)) < density
+    pattern[np.arange(r), rng.permutation(c)[:r]] = True  # structurally full row rank
+    solver = BlockSolver(pattern)
+    assert solver.usable
+    a = np.where(pattern, rng.normal(size=(3, r, c)), 0.0)
+    b = rng.normal(size=(3, r))
+    if np.min(np.linalg.svd(a, compute_uv=False)[:, -1]) < 1e-3:
+        return  # numerically near-singular draws say nothing about the decomposition
+    np.testing.assert_allclose(solver.solve(a, b), _dense(a, b), atol=1e-8)
+
+
+def test_structurally_singular_patterns_are_not_usable():
+    pattern = np.array([[1, 0, 0], [1, 0, 0]], dtype=bool)  # two rows, one column
+    assert not BlockSolver(pattern).usable
+    assert not BlockSolver(np.zeros((0, 3), bool)).usable
+
+
+def test_columns_no_row_involves_stay_zero():
+    pattern = np.array([[1, 0, 0], [0, 1, 0]], dtype=bool)
+    a = np.array([[[2.0, 0, 0], [0, 4.0, 0]]])
+    x = BlockSolver(pattern).solve(a, np.array([[2.0, 8.0]]))
+    np.testing.assert_allclose(x, [[1.0, 2.0, 0.0]])
+
+
+@pytest.mark.parametrize("r", [1, 2, 3, 4, 6])
+def test_small_solve(r):
+    rng = np.random.default_rng(r)
+    m = rng.normal(size=(50, r, r)) + 3 * np.eye(r)
+    b = rng.normal(size=(50, r, 2))
+    np.testing.assert_allclose(small_solve(m, b), np.linalg.solve(m, b), atol=1e-12)
+    m[7] = 0.0
+    with pytest.raises(np.linalg.LinAlgError):
+        small_solve(m, b)
+
+
+@pytest.mark.parametrize("name", ["2rrr", "3rrr", "4rrr", "stewart8", "delta4", "dual_ur5"])
+def test_bundled_systems_solve_block_by_block(name):
+    mech = pk.load(name)
+    assert mech.system_solver is not None
+    rows = mech.system_rows
+    rng = np.random.default_rng(1)
+    import pinocchio as pin
+
+    qs = [pin.integrate(mech.model, mech.q0, 0.05 * rng.normal(size=mech.nv)) for _ in range(4)]
+    a = np.array([np.vstack(mech.jacobians(q))[rows] for q in qs])
+    b = rng.normal(size=(4, rows.size))
+    np.testing.assert_allclose(mech.system_solver.solve(a, b), _dense(a, b), atol=1e-10)
+    sizes = [blk.cols.size for blk in mech.system_solver.blocks]
+    assert max(sizes) < mech.nv or mech.nv <= 6  # the structure was used
