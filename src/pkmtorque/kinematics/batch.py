@@ -27,7 +27,7 @@ from .. import lie
 from ..loops import LoopConstraint
 from ..task import TaskMap
 
-__all__ = ["BatchKinematics", "FrameBatch", "Evaluation"]
+__all__ = ["BatchKinematics", "FrameBatch", "Evaluation", "Placements"]
 
 _I3 = np.eye(3)
 
@@ -43,6 +43,27 @@ class _Joint(NamedTuple):
     axis: np.ndarray | None  # unit axis in the joint frame (1-DOF joints)
     iq: int
     iv: int
+
+
+def _rmul(a: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``a @ m`` for stacked (N, 3, 3) ``a`` and a constant (3, k) ``m``: one BLAS product
+    over the N samples instead of N small ones."""
+    n = a.shape[0]
+    return (np.ascontiguousarray(a).reshape(3 * n, 3) @ m).reshape(n, 3, m.shape[1])
+
+
+class Placements(NamedTuple):
+    """The joints at N configurations, per joint id.
+
+    Attributes:
+        rot: world rotations, one (N, 3, 3) array per joint (the universe first).
+        pos: world positions, (N, 3) per joint [m].
+        axes: world axes (N, 3) of the 1-DOF joints (``None`` for the others).
+    """
+
+    rot: list[np.ndarray]
+    pos: list[np.ndarray]
+    axes: list[np.ndarray | None]
 
 
 class FrameBatch(NamedTuple):
@@ -146,89 +167,93 @@ class BatchKinematics:
         self._frames: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}
 
     # ------------------------------------------------------------------ kinematics
-    def forward(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations (N, njoints, 3, 3) and positions (N, njoints, 3) of the joints."""
+    def forward(self, qs: np.ndarray) -> Placements:
+        """World placements of every joint at N configurations (and the world axes of the
+        1-DOF joints)."""
         n = qs.shape[0]
         nj = self.model.njoints
-        rot = np.empty((n, nj, 3, 3))
-        pos = np.empty((n, nj, 3))
-        rot[:, 0] = _I3
-        pos[:, 0] = 0.0
+        rot: list[np.ndarray] = [np.broadcast_to(_I3, (n, 3, 3))] + [None] * (nj - 1)
+        pos: list[np.ndarray] = [np.zeros((n, 3))] + [None] * (nj - 1)
+        axes: list[np.ndarray | None] = [None] * nj
         for jid, parent, r0, p0, kind, axis, iq, _ in self._joints:
-            rp, pp = rot[:, parent], pos[:, parent]
-            base_r = rp @ r0
-            base_p = pp + rp @ p0
-            if kind == "FF":
-                rot[:, jid] = base_r @ lie.quat_to_matrix(qs[:, iq + 3 : iq + 7])
-                pos[:, jid] = base_p + np.einsum("nij,nj->ni", base_r, qs[:, iq : iq + 3])
-            elif kind == "SPH":
-                rot[:, jid] = base_r @ lie.quat_to_matrix(qs[:, iq : iq + 4])
-                pos[:, jid] = base_p
-            elif kind == "P":
-                rot[:, jid] = base_r
-                pos[:, jid] = base_p + base_r @ axis * qs[:, iq, None]
-            else:
+            rp, pp = rot[parent], pos[parent]
+            if kind in ("R", "RUB"):
                 if kind == "R":
                     c, s = np.cos(qs[:, iq]), np.sin(qs[:, iq])
                 else:
                     c, s = qs[:, iq], qs[:, iq + 1]
-                # Rodrigues, R_j = I + s K + (1 - c) K^2, folded into the parent's rotation
-                # so that every product has a constant right factor (one gemm, not N small ones)
+                # Rodrigues, R_j = I + s K + (1 - c) K^2, folded into the parent's rotation:
+                # every product has a constant right factor (one gemm over the N samples)
                 k = lie.skew(axis)
-                rk, rkk = rp @ (r0 @ k), rp @ (r0 @ k @ k)
-                rot[:, jid] = base_r + s[:, None, None] * rk + (1 - c)[:, None, None] * rkk
-                pos[:, jid] = base_p
-        return rot, pos
+                both = _rmul(rp, np.hstack([r0, r0 @ k, r0 @ k @ k, (r0 @ axis)[:, None]]))
+                rot[jid] = (
+                    both[:, :, 0:3]
+                    + s[:, None, None] * both[:, :, 3:6]
+                    + (1 - c)[:, None, None] * both[:, :, 6:9]
+                )
+                axes[jid] = both[:, :, 9]
+                pos[jid] = pp + _rmul(rp, p0[:, None])[:, :, 0]
+                continue
+            base_r = _rmul(rp, r0)
+            base_p = pp + _rmul(rp, p0[:, None])[:, :, 0]
+            if kind == "FF":
+                rot[jid] = base_r @ lie.quat_to_matrix(qs[:, iq + 3 : iq + 7])
+                pos[jid] = base_p + np.einsum("nij,nj->ni", base_r, qs[:, iq : iq + 3])
+            elif kind == "SPH":
+                rot[jid] = base_r @ lie.quat_to_matrix(qs[:, iq : iq + 4])
+                pos[jid] = base_p
+            else:  # P
+                rot[jid] = base_r
+                axes[jid] = _rmul(base_r, axis[:, None])[:, :, 0]
+                pos[jid] = base_p + axes[jid] * qs[:, iq, None]
+        return Placements(rot, pos, axes)
 
-    def frame(self, rot: np.ndarray, pos: np.ndarray, fid: int) -> FrameBatch:
+    def frame(self, pl: Placements, fid: int) -> FrameBatch:
         """World placement and LWA Jacobian of a frame, on its support's columns only."""
         if fid not in self._frames:
             f = self.model.frames[fid]
+            jid = f.parentJoint
+            cols = []
+            for j in self._support[jid]:
+                jnt = self._joints[j - 1]
+                cols += list(range(jnt.iv, jnt.iv + {"FF": 6, "SPH": 3}.get(jnt.kind, 1)))
             self._frames[fid] = (
-                f.parentJoint,
-                f.placement.rotation.copy(),
-                f.placement.translation.copy(),
+                jid,
+                np.hstack([f.placement.rotation, f.placement.translation[:, None]]),
+                np.array(cols, dtype=int),
             )
-        jid, fr, fp = self._frames[fid]
-        r = rot[:, jid] @ fr
-        p = pos[:, jid] + rot[:, jid] @ fp
-        cols, blocks = [], []
+        jid, local, cols = self._frames[fid]
+        rp = _rmul(pl.rot[jid], local)
+        r, p = rp[:, :, :3], pl.pos[jid] + rp[:, :, 3]
+        n = p.shape[0]
+        jac = np.zeros((n, 6, cols.size))
+        k = 0
         for j in self._support[jid]:
-            _, _, _, _, kind, axis, _, iv = self._joints[j - 1]
+            kind = self._joints[j - 1].kind
             if kind in ("FF", "SPH"):
-                ang = rot[:, j]  # (N, 3, 3): world axes of the joint frame
-                lin = np.cross(lie.swap(ang), (p - pos[:, j])[:, None, :]).swapaxes(1, 2)
+                ang = pl.rot[j]  # (N, 3, 3): world axes of the joint frame
                 if kind == "FF":
-                    blocks.append(np.concatenate([ang, np.zeros_like(ang)], axis=1))
-                    cols += [iv, iv + 1, iv + 2]
-                    iv += 3
-                blocks.append(np.concatenate([lin, ang], axis=1))
-                cols += [iv, iv + 1, iv + 2]
-                continue
-            a = rot[:, j] @ axis
-            if kind == "P":
-                col = np.concatenate([a, np.zeros_like(a)], axis=1)
+                    jac[:, :3, k : k + 3] = ang
+                    k += 3
+                # a rotation about the joint's axes moves p by w x (p - p_j)
+                jac[:, :3, k : k + 3] = -lie.cross_rows(p - pl.pos[j], ang)
+                jac[:, 3:, k : k + 3] = ang
+                k += 3
+            elif kind == "P":
+                jac[:, :3, k] = pl.axes[j]
+                k += 1
             else:
-                col = np.concatenate([np.cross(a, p - pos[:, j]), a], axis=1)
-            blocks.append(col[:, :, None])
-            cols.append(iv)
-        jac = np.concatenate(blocks, axis=2) if blocks else np.zeros((rot.shape[0], 6, 0))
-        return FrameBatch(r, p, np.array(cols, dtype=int), jac)
+                a = pl.axes[j]
+                jac[:, :3, k] = np.cross(a, p - pl.pos[j])
+                jac[:, 3:, k] = a
+                k += 1
+        return FrameBatch(r, p, cols, jac)
 
     def dense(self, cols: np.ndarray, jac: np.ndarray) -> np.ndarray:
         """Jacobian columns on ``cols`` -> the full (N, rows, nv) array."""
         out = np.zeros(jac.shape[:2] + (self.nv,))
         out[:, :, cols] = jac
         return out
-
-    @staticmethod
-    def _difference(a: FrameBatch, b: FrameBatch) -> tuple[np.ndarray, np.ndarray]:
-        """J_b - J_a on the union of their supports: (columns, (N, 6, k))."""
-        cols = np.union1d(a.cols, b.cols)
-        out = np.zeros(a.jac.shape[:2] + (len(cols),))
-        out[:, :, np.searchsorted(cols, b.cols)] += b.jac
-        out[:, :, np.searchsorted(cols, a.cols)] -= a.jac
-        return cols, out
 
     def integrate(self, qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
         """``pin.integrate`` for all samples."""
@@ -280,37 +305,41 @@ class BatchKinematics:
         """Loop and task Jacobians at N configurations; with targets (N, m), also the IK
         residual ``F``, its Jacobian ``A`` (as :class:`~pkmtorque.kinematics.system.
         KinematicSystem` of kind ``ik`` has them) and the poses."""
-        n = qs.shape[0]
-        rot, pos = self.forward(qs)
-        jc = np.zeros((n, self.nc, self.nv))
-        res = []
+        n, nc = qs.shape[0], self.nc
+        m = self.task.size if self.task is not None else 0
+        pl = self.forward(qs)
+        a = np.zeros((n, nc + m, self.nv))  # [J_c; task rows], written in place
+        f = np.empty((n, nc + m))
         row = 0
         for lp in self.loops:
-            fa, fb = self.frame(rot, pos, lp.fid_a), self.frame(rot, pos, lp.fid_b)
-            cols, d = self._difference(fa, fb)
+            fa, fb = self.frame(pl, lp.fid_a), self.frame(pl, lp.fid_b)
+            rows = slice(row, row + lp.size)
             r = lp.residual(fa.r, fa.p, fb.r, fb.p)
             if lp.rotation_is_log:  # NaN where the log is ill-conditioned (callers fall back)
                 near = np.linalg.norm(r[:, 3:], axis=1) > np.pi - lie.NEAR_PI
-                r = np.where(near[:, None], np.nan, r)
-            res.append(r)
-            jc[:, row : row + lp.size, cols] = lp.jacobian(fa.r, fb.r, d)
+                r[near] = np.nan
+            f[:, rows] = r
+            # the loop Jacobian is linear in J_b - J_a: each frame on its own columns
+            a[:, rows, fb.cols] += lp.jacobian(fa.r, fb.r, fb.jac)
+            a[:, rows, fa.cols] -= lp.jacobian(fa.r, fb.r, fa.jac)
             row += lp.size
+        jc = a[:, :nc]
         if self.task is None:
             return Evaluation(jc, np.zeros((n, 0, self.nv)))
-        frames = [self.frame(rot, pos, fid) for fid in self.task.fids]
-        j6 = [self.dense(f.cols, f.jac) for f in frames]
-        je = self.task.twist_rows(j6)
+        frames = [self.frame(pl, fid) for fid in self.task.fids]
+        je = np.zeros((n, m, self.nv))
+        for block, sl, fr in zip(self.task.blocks, self.task.slices, frames):
+            je[:, sl, fr.cols] = fr.jac[:, block.rows]
         if targets is None:
             return Evaluation(jc, je)
-        pose = self.task.pose([(f.r, f.p) for f in frames])
-        err, tj = self.task.error([(f.r, f.p, j) for f, j in zip(frames, j6)], targets)
-        for block, sl in zip(self.task.blocks, self.task.slices):
+        pose = self.task.pose([(fr.r, fr.p) for fr in frames])
+        for block, sl, fr in zip(self.task.blocks, self.task.slices, frames):
+            err, tj = block.error(fr.r, fr.p, fr.jac, targets[:, sl])
             if block.full_rotation:
-                e = err[:, sl][:, block.angular]
-                near = np.linalg.norm(e, axis=1) > np.pi - lie.NEAR_PI
-                err[near, sl] = np.nan
-        f = np.concatenate(res + [err], axis=1)
-        a = np.concatenate([jc, tj], axis=1)
+                near = np.linalg.norm(err[:, block.angular], axis=1) > np.pi - lie.NEAR_PI
+                err[near] = np.nan
+            f[:, nc + sl.start : nc + sl.stop] = err
+            a[:, nc + sl.start : nc + sl.stop, fr.cols] = tj
         return Evaluation(jc, je, f, a, pose)
 
     def jacobians(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
