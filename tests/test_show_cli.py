@@ -118,11 +118,18 @@ def test_missing_mesh_is_a_warning(capsys, tmp_path):
     assert re.search(r"^warning: .*mesh 'package:///missing.stl' not found", err, re.M)
 
 
-def test_open_no_wait_starts_and_stops_the_viewer(capsys):
+def test_open_no_wait_starts_and_stops_the_viewer(capsys, monkeypatch):
+    started, original = [], viz.serve
+
+    def serve(*args, **kw):
+        started.append(original(*args, **kw))
+        return started[-1]
+
+    monkeypatch.setattr(viz, "serve", serve)
     code, out, _ = run(capsys, "show", "2rrr", "--open", "--no-wait")
     assert code == 0
     assert re.search(r"^meshcat viewer: http://127\.0\.0\.1:\d+/static/$", out, re.M)
-    assert not viz._LIVE  # stopped again
+    assert len(started) == 1 and not started[0].running  # stopped again
 
 
 def test_html_never_overwrites_the_mechanism_files(capsys, tmp_path):

@@ -157,14 +157,15 @@ def cmd_show(args) -> int:
         if args.html:
             out = viz.export_html(mech, q, args.html, tau=tau, wrench=w, **kw)
             print(f"wrote {out}")
-        url = None
+        viewer = None
         if args.open:
-            url = viz.serve(mech, q, tau=tau, wrench=w, **kw)
+            viewer = viz.serve(mech, q, tau=tau, wrench=w, **kw)
     for wm in caught:
         if issubclass(wm.category, viz.VizWarning):
             print(f"warning: {wm.message}", file=sys.stderr)
-    if url is None:
+    if viewer is None:
         return 0
+    url = viewer.url
     try:
         print(f"meshcat viewer: {url}")
         if args.no_wait:
@@ -178,7 +179,7 @@ def cmd_show(args) -> int:
         print("stopped", file=sys.stderr)
         return 0
     finally:
-        viz.stop(url)
+        viewer.stop()
 
 
 def _open_browser(url: str) -> None:

@@ -1,0 +1,110 @@
+"""pkmtorque.viz.chromium: what headless Chromium renders of the pages."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pkmtorque as pk
+from pkmtorque import viz
+from viz_helpers import (
+    W2RRR,
+    changed,
+    circle_path,
+    colourful,
+    empty_page,
+    load_fivebar,
+    pixel,
+    shot,
+    torques,
+)
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    exe = viz.find_chromium()
+    if exe is None:
+        pytest.skip(
+            "Chromium not found: install it with `bash .ci/browser.sh` (Debian: "
+            "apt-get install chromium) or set PKMTORQUE_CHROMIUM"
+        )
+    return exe
+
+
+@pytest.mark.browser
+def test_browser_pose_shows_the_mechanism(rrr2, tmp_path, chromium):
+    q = rrr2.ik([0.075, 0.25, 0.0])
+    tau = torques(rrr2, q, W2RRR)
+    page = viz.export_html(rrr2, q, tmp_path / "pose.html", tau=tau, wrench=W2RRR)
+    img = shot(page, chromium)
+    empty = shot(empty_page(rrr2, q, tmp_path / "empty.html", overlay=True), chromium)
+    assert img.shape == (600, 800, 3)
+    assert colourful(empty) < 0.001 and colourful(img) > 0.01
+    assert changed(img, empty) > 0.01
+    # the actuators at their projected places, coloured by their share of the peak torque
+    cam = viz.Scene(rrr2).frame(q, overlay=True)
+    shares = viz.torque_shares(tau)
+    hi, lo = int(np.argmax(shares)), int(np.argmin(shares))
+    pin.forwardKinematics(rrr2.model, rrr2.data, q)
+    for k, want in ((hi, "red"), (lo, "blue")):
+        x, y = pixel(cam, rrr2.data.oMi[rrr2.actuator_joints[k]].translation)
+        r, g, b = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3).mean(axis=0)
+        assert (r > 150 and b < 110) if want == "red" else (b > 150 and r < 110), (
+            rrr2.actuated[k],
+            want,
+            (r, g, b),
+        )
+
+
+@pytest.mark.browser
+def test_browser_path_shows_the_mechanism(rrr2, tmp_path, chromium):
+    Q = circle_path(rrr2, 8)
+    taus = np.array([torques(rrr2, q, W2RRR) for q in Q])
+    page = viz.export_path_html(rrr2, Q, tmp_path / "path.html", taus=taus, wrench=W2RRR)
+    img = shot(page, chromium, fragment="frame=3")
+    empty = viz.Scene(rrr2)
+    empty.frame(Q, overlay=True)
+    (tmp_path / "empty.html").write_text(empty.html(), encoding="utf-8")
+    blank = shot(tmp_path / "empty.html", chromium)
+    assert colourful(blank) < 0.001 and colourful(img) > 0.01
+    assert changed(img, blank) > 0.01
+
+
+@pytest.mark.browser
+def test_browser_animation_changes_the_actuator_colours(rrr2, tmp_path, chromium):
+    Q = np.array([rrr2.q0] * 2)
+    taus = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])  # A, then F, the peak
+    page = viz.export_path_html(rrr2, Q, tmp_path / "alt.html", taus=taus, fps=2)
+    cam = viz.Scene(rrr2).frame(Q, overlay=True)
+    pin.forwardKinematics(rrr2.model, rrr2.data, rrr2.q0)
+    where = {
+        a: pixel(cam, rrr2.data.oMi[rrr2.actuator_joints[k]].translation)
+        for k, a in enumerate(rrr2.actuated)
+    }
+    for frame, peak in ((0, "A"), (1, "F")):
+        img = shot(page, chromium, 2000, fragment=f"frame={frame}")  # paused at that frame
+        red = {a for a, (x, y) in where.items() if img[y, x, 0] > 150 and img[y, x, 2] < 110}
+        blue = {a for a, (x, y) in where.items() if img[y, x, 2] > 150 and img[y, x, 0] < 110}
+        assert red == {peak} and blue == set(rrr2.actuated) - {peak}, (frame, red, blue)
+
+
+@pytest.mark.browser
+def test_browser_meshes_render(tmp_path, chromium):
+    mech, urdf = load_fivebar()
+    scene = viz.Scene(mech, urdf=urdf).draw()
+    (tmp_path / "5bar.html").write_text(scene.html(), encoding="utf-8")
+    img = shot(tmp_path / "5bar.html", chromium)
+    blank = shot(empty_page(mech, mech.q0, tmp_path / "empty.html"), chromium)
+    assert changed(img, blank) > 0.05
+
+
+def test_screenshot_without_chromium_says_so(tmp_path, monkeypatch, rrr2):
+    from pkmtorque.viz import chromium as chromium_module
+
+    page = viz.export_html(rrr2, None, tmp_path / "p.html")
+    monkeypatch.setenv("PKMTORQUE_CHROMIUM", str(tmp_path / "no-such-browser"))
+    monkeypatch.setattr(chromium_module, "CHROMIUM_NAMES", ())
+    assert viz.find_chromium() is None
+    with pytest.raises(pk.MissingDependency, match="apt-get install chromium"):
+        viz.screenshot(page, tmp_path / "p.png")

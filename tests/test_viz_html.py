@@ -1,0 +1,57 @@
+"""pkmtorque.viz.html and .page: the static pages, self-contained and written atomically."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from pkmtorque import viz
+from pkmtorque.errors import InputError, PkmError, ShapeError
+from pkmtorque.viz.page import fill, template
+from viz_helpers import W2RRR, circle_path, torques
+
+
+def test_html_is_self_contained_and_written_atomically(rrr2, tmp_path):
+    q = rrr2.ik([0.075, 0.25, 0.0])
+    out = tmp_path / "pose.html"
+    got = viz.export_html(rrr2, q, out, tau=torques(rrr2, q, W2RRR), wrench=W2RRR)
+    assert got == out and out.is_file()
+    html = out.read_text(encoding="utf-8")
+    assert "MeshCat.Viewer" in html and "pkm-overlay" in html and len(html) > 500_000
+    assert not re.search(r"<script[^>]*\bsrc\s*=", html, re.I)
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", html, re.I)
+    assert not re.search(r"""(fetch|import)\s*\(\s*["']https?:""", html, re.I)
+    assert not re.search(r"url\(\s*[\"']?https?:", html, re.I)
+    assert "__" + "DATA__" not in html and "__" + "COMMANDS__" not in html
+    assert [p.name for p in tmp_path.iterdir()] == ["pose.html"]  # no temporary left
+    assert out.stat().st_mode & 0o044  # readable by others (as the umask allows)
+    # a failing export leaves the previous file as it was
+    before = out.read_bytes()
+    with pytest.raises(ShapeError):
+        viz.export_html(rrr2, q, out, tau=[1.0])
+    assert out.read_bytes() == before
+    with pytest.raises(InputError, match="does not exist"):
+        viz.export_html(rrr2, q, tmp_path / "missing" / "x.html")
+
+
+def test_export_path_and_trajectory_html(rrr2, tmp_path):
+    Q = circle_path(rrr2, 4)
+    taus = [torques(rrr2, q, W2RRR) for q in Q]
+    p1 = viz.export_path_html(rrr2, Q, tmp_path / "path.html", taus=taus, wrench=W2RRR)
+    p2 = viz.export_trajectory_html(rrr2, Q, taus, W2RRR, tmp_path / "traj.html")
+    for p in (p1, p2):
+        html = p.read_text(encoding="utf-8")
+        assert html.count('fetch("data:application/octet-binary;base64,') > 20
+        assert '"taus"' in html
+    plain = viz.export_trajectory_html(rrr2, Q, None, None, tmp_path / "plain.html")
+    assert "pkm-overlay" not in plain.read_text(encoding="utf-8")
+
+
+def test_templates_are_package_data_and_filled_once():
+    page = template("page.html")
+    assert "__VIEWER_JS__" in page and "__COMMANDS__" in page
+    # a value holding a placeholder is not filled again
+    assert fill("a __X__ b __Y__", X="__Y__", Y="y") == "a __Y__ b y"
+    with pytest.raises(PkmError, match="__Z__"):
+        fill("__Z__")

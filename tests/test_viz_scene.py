@@ -1,0 +1,63 @@
+"""pkmtorque.viz.scene: a Scene's inputs checked, and the animation it records."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import umsgpack
+
+from pkmtorque import viz
+from pkmtorque.errors import InputError, ShapeError
+from viz_helpers import W2RRR, circle_path, torques
+
+
+def test_import_pkmtorque_does_not_import_meshcat():
+    code = (
+        "import sys, pkmtorque, pkmtorque.viz; "
+        "print('meshcat' in sys.modules, 'yourdfpy' in sys.modules, 'trimesh' in sys.modules)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert out == ["False", "False", "False"]
+
+
+def test_bad_inputs(rrr2):
+    scene = viz.Scene(rrr2)
+    with pytest.raises(ShapeError, match="tau"):
+        scene.draw(tau=[1.0, 2.0])
+    with pytest.raises(ShapeError, match="wrench"):
+        scene.draw(wrench=[1.0])
+    with pytest.raises(ShapeError):
+        scene.draw(np.zeros(3))
+    with pytest.raises(InputError, match="plane_normal"):
+        viz.Scene(rrr2, plane_normal=[0, 0, 0])
+    with pytest.raises(InputError, match="fps"):
+        viz.Scene(rrr2).animate(np.array([rrr2.q0] * 2), fps=0)
+
+
+def test_animation_tracks(rrr2):
+    Q = circle_path(rrr2, 6)
+    taus = np.array([torques(rrr2, q, W2RRR) for q in Q])
+    scene = viz.Scene(rrr2).animate(Q, taus=taus, wrench=W2RRR, fps=10)
+    anim = umsgpack.unpackb(scene.vis.window.tree.animation)
+    assert anim["type"] == "set_animation"
+    clips = {a["path"]: a["clip"] for a in anim["animations"]}
+    joint = "/meshcat/pkmtorque/mech/01_A"
+    keys = clips[joint]["tracks"][0]["keys"]
+    assert len(keys) == len(Q) + 1 and clips[joint]["fps"] == 10
+    # the actuator colours: one visible level per frame, the share rounded to 1/16
+    levels = [p for p in clips if "/actuator/level_" in p]
+    assert len(levels) == 4 * 17
+    shares = viz.torque_shares(taus)
+    k_b = list(rrr2.actuated).index("B")
+    for frame in range(len(Q)):
+        on = [p for p in levels if "/04_B/" in p and clips[p]["tracks"][0]["keys"][frame]["value"]]
+        assert on == [
+            f"/meshcat/pkmtorque/mech/04_B/actuator/level_"
+            f"{int(np.rint(shares[frame, k_b] * 16)):02d}"
+        ]
+    assert "/meshcat/pkmtorque/wrench" in clips
