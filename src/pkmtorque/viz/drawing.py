@@ -31,6 +31,7 @@ from .colors import (
     share_colors,
 )
 from .meshes import visual_geometry
+from .skeleton import prismatic_strokes, skeleton_segments
 from .transforms import align_y, homog
 from .visuals import Visual
 
@@ -103,7 +104,18 @@ def marker_scale(model: pin.Model, size: float) -> float:
     return size * float(np.clip(k, 0.5, 1.0))
 
 
-def draw_mechanism(vis, mech, visuals: dict[str, list[Visual]], size: float) -> list[str]:
+def _cylinder(node, a: np.ndarray, b: np.ndarray, radius: float, material) -> None:
+    """A cylinder from a to b (in the node's parent frame) [m]."""
+    import meshcat.geometry as mg
+
+    d = np.asarray(b, dtype=float) - np.asarray(a, dtype=float)
+    node.set_object(mg.Cylinder(float(np.linalg.norm(d)), radius), material)
+    node.set_transform(homog(align_y(d), (np.asarray(a) + np.asarray(b)) / 2))
+
+
+def draw_mechanism(
+    vis, mech, visuals: dict[str, list[Visual]], size: float, configurations: np.ndarray
+) -> list[str]:
     """Create every object of the mechanism once, sized on it.
 
     Args:
@@ -111,6 +123,8 @@ def draw_mechanism(vis, mech, visuals: dict[str, list[Visual]], size: float) -> 
         mech: the mechanism.
         visuals: its URDF visuals by link.
         size: the mechanism's size [m].
+        configurations: (N, nq) the configurations it is drawn at (the strokes of the
+            linear actuators are sized on them).
 
     Returns:
         The actuators' nodes (under which their sphere is ``sphere``), in ``mech.actuated``
@@ -142,24 +156,18 @@ def draw_mechanism(vis, mech, visuals: dict[str, list[Visual]], size: float) -> 
     for jid in range(model.njoints):
         if has_visual[jid]:
             continue
-        ends = [
-            np.asarray(model.jointPlacements[k].translation)
-            for k in range(1, model.njoints)
-            if model.parents[k] == jid
-        ]
-        ends += [
-            np.asarray(f.placement.translation)
-            for f in model.frames
-            if f.parentJoint == jid and f.type in _BODY_LIKE
-        ]
-        seen: list[np.ndarray] = []
-        for p in ends:
-            if np.linalg.norm(p) < 1e-6 * L or any(np.linalg.norm(p - s) < 1e-6 * L for s in seen):
-                continue
-            seen.append(p)
-            node = vis[f"{nodes[jid]}/link_{len(seen) - 1}"]
-            node.set_object(mg.Cylinder(float(np.linalg.norm(p)), r_link), link_mat)
-            node.set_transform(homog(align_y(p), p / 2))
+        for n, (a, b) in enumerate(skeleton_segments(model, jid, L)):
+            _cylinder(vis[f"{nodes[jid]}/link_{n}"], a, b, r_link, link_mat)
+    # linear actuators: a housing on the parent, a rod on the moving end
+    strokes = prismatic_strokes(model, list(mech.actuator_joints), configurations, L)
+    for k, st in strokes.items():
+        jp = model.jointPlacements[k].homogeneous
+        parent = nodes[model.parents[k]]
+        h0, h1 = (jp[:3, :3] @ (st.axis * x) + jp[:3, 3] for x in st.housing)
+        name = sanitize(model.names[k])
+        _cylinder(vis[f"{parent}/housing_{name}"], h0, h1, 1.8 * r_link, link_mat)
+        if st.rod > 0:
+            _cylinder(vis[f"{nodes[k]}/rod"], np.zeros(3), -st.rod * st.axis, r_link, link_mat)
     # joints
     act = {jid: k for k, jid in enumerate(mech.actuator_joints)}
     joint_mat = mg.MeshPhongMaterial(color=hex_color(C_JOINT))

@@ -302,9 +302,9 @@ class Scene:
             draw_floor(self.root, cam)
         return cam
 
-    def _build(self) -> None:
+    def _build(self, Q: np.ndarray) -> None:
         if not self._built:
-            self._act_paths = draw_mechanism(self.vis, self.mech, self._visuals, self._size)
+            self._act_paths = draw_mechanism(self.vis, self.mech, self._visuals, self._size, Q)
             self._built = True
 
     def _ensure_wrench_arrow(self) -> None:
@@ -336,7 +336,7 @@ class Scene:
         forces = self._forces(wrench, 1)
         if not self._built:
             self.frame(q, wrench=wrench, overlay=taus is not None)
-            self._build()
+            self._build(q)
         self._pose(q[0])
         if taus is not None:
             self._color_actuators(share_colors(torque_shares(taus[0])))
@@ -385,7 +385,7 @@ class Scene:
         tau_all = self._torques(taus, n)
         forces = self._forces(wrench, n)
         self.frame(Q, wrench=wrench, overlay=tau_all is not None)
-        self._build()
+        self._build(Q)
         self._pose(Q[0])
         levels = None
         if tau_all is not None:
