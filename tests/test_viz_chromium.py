@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import pkmtorque as pk
+from conftest import URDF
 from pkmtorque import viz
 from viz_helpers import (
     W2RRR,
@@ -15,6 +16,7 @@ from viz_helpers import (
     colourful,
     empty_page,
     load_fivebar,
+    marker_positions,
     pixel,
     shot,
     torques,
@@ -108,3 +110,21 @@ def test_screenshot_without_chromium_says_so(tmp_path, monkeypatch, rrr2):
     assert viz.find_chromium() is None
     with pytest.raises(pk.MissingDependency, match="apt-get install chromium"):
         viz.screenshot(page, tmp_path / "p.png")
+
+
+@pytest.mark.browser
+def test_browser_stewart_markers_show_their_colours(tmp_path, chromium):
+    """The linear actuators' markers are seen, not hidden in the spherical joints or the
+    leg meshes: P1 at the peak red, P5 idle blue."""
+    stewart = pk.load(URDF / "stewart8.yaml")
+    q = stewart.q0
+    tau = np.array([1.0, 0.5, 0.5, 0.5, 0.0, 0.5, 0.5, 0.5])
+    scene = viz.Scene(stewart).draw(q, tau=tau)
+    page = tmp_path / "stewart.html"
+    page.write_text(scene.html(), encoding="utf-8")
+    img = shot(page, chromium)
+    where = [pixel(scene.camera, m) for m in marker_positions(scene, q)]
+    for k, want in ((0, "red"), (4, "blue")):
+        x, y = where[k]
+        r, g, b = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3).mean(axis=0)
+        assert (r > 150 and b < 110) if want == "red" else (b > 150 and r < 110), (k, (r, g, b))

@@ -7,8 +7,19 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import pkmtorque as pk
+from conftest import URDF
 from pkmtorque import viz
-from viz_helpers import W2RRR, geometry, load_bare, node_matrix, node_properties, scene_objects
+from pkmtorque.viz.drawing import MARKER_ORDER
+from viz_helpers import (
+    W2RRR,
+    geometry,
+    load_bare,
+    marker_positions,
+    node_matrix,
+    node_properties,
+    scene_objects,
+)
 
 
 @pytest.fixture(scope="module")
@@ -59,3 +70,32 @@ def test_actuator_colours_and_wrench_arrow(rrr2):
     shaft = geometry(objs["meshcat/pkmtorque/wrench/shaft"])["height"]
     head = geometry(objs["meshcat/pkmtorque/wrench/head"])["height"]
     assert shaft + head == pytest.approx(0.3 * scene.size)
+
+
+def test_actuator_markers_are_outside_the_loop_spheres_and_on_top():
+    stewart = pk.load(URDF / "stewart8.yaml")
+    q = stewart.q0
+    scene = viz.Scene(stewart).draw(q, tau=np.arange(8.0))
+    objs = scene_objects(scene)
+    markers = marker_positions(scene, q)
+    r_act = geometry(objs[f"meshcat/{scene.actuator_paths[0]}/sphere"])["radius"]
+    loops = [o for p, o in objs.items() if "/loop_" in p]
+    r_loop = geometry(loops[0])["radius"]
+    assert len(loops) == 16 and r_loop < r_act
+    tips = np.array(
+        [stewart.frame_placement(q, f).translation for lp in stewart.loops for f in lp.frames]
+    )
+    # a linear actuator's marker in the middle of its leg, far from the spherical joint
+    for m in markers:
+        assert np.linalg.norm(tips - m, axis=1).min() > r_loop + r_act
+    for path in scene.actuator_paths:
+        obj = objs[f"meshcat/{path}/sphere"]["object"]
+        mat = obj["materials"][0]
+        assert mat["depthTest"] is False and mat["transparent"] is True
+        assert obj["object"]["renderOrder"] == MARKER_ORDER
+    # revolute actuators keep their marker at the joint
+    rrr2 = pk.load(URDF / "2rrr.yaml")
+    s2 = viz.Scene(rrr2).draw()
+    pin.forwardKinematics(rrr2.model, rrr2.data, rrr2.q0)
+    want = [rrr2.data.oMi[j].translation for j in rrr2.actuator_joints]
+    assert np.allclose(marker_positions(s2, rrr2.q0), want)

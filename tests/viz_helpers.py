@@ -168,3 +168,19 @@ def colourful(img: np.ndarray) -> float:
     """Fraction of saturated pixels (the background, a pale grey-blue gradient, and the
     black-and-white controls bar have none)."""
     return float(((img.max(axis=2) - img.min(axis=2)) > 80).mean())
+
+
+def marker_positions(scene: viz.Scene, q) -> np.ndarray:
+    """(n, 3) world positions of the actuators' markers [m], read back from the scene tree:
+    the joint node's placement at q, then the marker node's own transform if it has one."""
+    mech = scene.mech
+    pin.forwardKinematics(mech.model, mech.data, q)
+    out = []
+    for path in scene.actuator_paths:
+        joint_node = path.split("/")[2]
+        jid = int(joint_node.split("_")[0])
+        t = mech.data.oMi[jid].homogeneous
+        if scene_node(scene, f"meshcat/{path}").transform is not None:
+            t = t @ node_matrix(scene, f"meshcat/{path}")
+        out.append(t[:3, 3])
+    return np.array(out)

@@ -31,7 +31,7 @@ from .colors import (
     share_colors,
 )
 from .meshes import visual_geometry
-from .skeleton import prismatic_strokes, skeleton_segments
+from .skeleton import is_prismatic, prismatic_strokes, skeleton_segments
 from .transforms import align_y, homog
 from .visuals import Visual
 
@@ -40,12 +40,14 @@ __all__ = [
     "R_ACTUATOR",
     "R_LINK",
     "R_LOOP",
+    "MARKER_ORDER",
     "L_TRIAD",
     "L_ARROW",
     "node_paths",
     "sanitize",
     "marker_scale",
     "draw_mechanism",
+    "draw_marker",
     "draw_level_spheres",
     "draw_floor",
     "draw_wrench_arrow",
@@ -58,7 +60,10 @@ __all__ = [
 R_JOINT = 0.018
 R_ACTUATOR = 0.032
 R_LINK = 0.008
-R_LOOP = 0.042
+#: smaller than an actuator's: one at a loop frame shows around it
+R_LOOP = 0.024
+#: three.js render order of the actuator markers (after everything else)
+MARKER_ORDER = 10
 L_TRIAD = 0.1
 L_ARROW = 0.3
 
@@ -168,19 +173,24 @@ def draw_mechanism(
         _cylinder(vis[f"{parent}/housing_{name}"], h0, h1, 1.8 * r_link, link_mat)
         if st.rod > 0:
             _cylinder(vis[f"{nodes[k]}/rod"], np.zeros(3), -st.rod * st.axis, r_link, link_mat)
-    # joints
+    # joints; the actuators on top of everything (a marker inside a mesh or a loop sphere
+    # stays visible), a linear actuator's in the middle of its housing, not at its tip
     act = {jid: k for k, jid in enumerate(mech.actuator_joints)}
     joint_mat = mg.MeshPhongMaterial(color=hex_color(C_JOINT))
     act_paths = [""] * len(mech.actuator_joints)
     for jid in range(1, model.njoints):
-        if jid in act:
-            path = f"{nodes[jid]}/actuator"
-            vis[f"{path}/sphere"].set_object(
-                mg.Sphere(R_ACTUATOR * K), mg.MeshPhongMaterial(color=hex_color(C_ACTUATOR))
-            )
-            act_paths[act[jid]] = path
-        else:
+        if jid not in act:
             vis[f"{nodes[jid]}/joint"].set_object(mg.Sphere(R_JOINT * K), joint_mat)
+            continue
+        path = f"{nodes[jid]}/actuator"
+        if is_prismatic(model, jid):
+            path = f"{nodes[model.parents[jid]]}/actuator_{sanitize(model.names[jid])}"
+            jp = model.jointPlacements[jid].homogeneous
+            st = strokes.get(jid)
+            at = jp[:3, 3] + (jp[:3, :3] @ (st.axis * st.middle) if st is not None else 0.0)
+            vis[path].set_transform(homog(None, at))
+        draw_marker(vis[f"{path}/sphere"], R_ACTUATOR * K, C_ACTUATOR)
+        act_paths[act[jid]] = path
     # loop closures
     for lp in mech.loops:
         for tag, fid in (("a", lp.fid_a), ("b", lp.fid_b)):
@@ -207,6 +217,19 @@ def draw_mechanism(
     return act_paths
 
 
+def draw_marker(node, radius: float, rgb) -> None:
+    """An actuator's sphere, drawn over everything else (no depth test, last)."""
+    import meshcat.geometry as mg
+
+    from .three import OrderedMesh
+
+    # transparent (though opaque) so that it is drawn after the translucent loop spheres
+    mat = mg.MeshPhongMaterial(
+        color=hex_color(rgb), transparent=True, opacity=1.0, side=0, depthTest=False
+    )
+    node.set_object(OrderedMesh(mg.Sphere(radius), mat, MARKER_ORDER))
+
+
 def draw_level_spheres(vis, act_paths: list[str], radius: float) -> None:
     """Per actuator, one sphere per colour level (an animation shows one at a time: the
     nodes stay put, which a material animation of a replaced object would not).
@@ -216,14 +239,11 @@ def draw_level_spheres(vis, act_paths: list[str], radius: float) -> None:
         act_paths: the actuators' nodes.
         radius: the spheres' radius [m].
     """
-    import meshcat.geometry as mg
 
     for path in act_paths:
         vis[f"{path}/sphere"].set_property("visible", False)
         for k, c in enumerate(share_colors(np.linspace(0, 1, LEVELS + 1))):
-            vis[f"{path}/level_{k:02d}"].set_object(
-                mg.Sphere(radius), mg.MeshPhongMaterial(color=hex_color(c))
-            )
+            draw_marker(vis[f"{path}/level_{k:02d}"], radius, c)
 
 
 def nice(x: float) -> float:

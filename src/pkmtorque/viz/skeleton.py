@@ -20,7 +20,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["FREE_JOINTS", "Stroke", "skeleton_segments", "outline", "prismatic_strokes"]
+__all__ = [
+    "FREE_JOINTS",
+    "Stroke",
+    "skeleton_segments",
+    "outline",
+    "prismatic_strokes",
+    "is_prismatic",
+]
 
 #: joints whose placement is no physical connection (their body has no physical origin)
 FREE_JOINTS = ("JointModelFreeFlyer", "JointModelPlanar", "JointModelTranslation")
@@ -32,6 +39,12 @@ Segment = tuple[np.ndarray, np.ndarray]
 
 def _is_free(model: pin.Model, jid: int) -> bool:
     return jid == 0 or model.joints[jid].shortname() in FREE_JOINTS
+
+
+def is_prismatic(model: pin.Model, jid: int) -> bool:
+    """Whether joint jid is a prismatic joint (any axis)."""
+    name = model.joints[jid].shortname()
+    return name.startswith("JointModelP") and not name.startswith("JointModelPlanar")
 
 
 def _parent_origin(model: pin.Model, frame: pin.Frame, jid: int) -> np.ndarray:
@@ -155,8 +168,7 @@ def prismatic_strokes(
     Returns:
         Joint index -> :class:`Stroke`, for the prismatic joints that move off their zero.
     """
-    cand = [k for k in joints if model.joints[k].shortname().startswith("JointModelP")]
-    cand = [k for k in cand if not model.joints[k].shortname().startswith("JointModelPlanar")]
+    cand = [k for k in joints if is_prismatic(model, k)]
     if not cand:
         return {}
     data = model.createData()
