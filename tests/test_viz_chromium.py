@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import json
+import re
+from html import unescape
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import pkmtorque as pk
-from conftest import URDF
+from conftest import URDF, write_mechanism
 from pkmtorque import viz
 from viz_helpers import (
+    BARE_SPEC,
+    BARE_URDF,
     W2RRR,
     changed,
     circle_path,
@@ -128,3 +134,45 @@ def test_browser_stewart_markers_show_their_colours(tmp_path, chromium):
         x, y = where[k]
         r, g, b = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3).mean(axis=0)
         assert (r > 150 and b < 110) if want == "red" else (b > 150 and r < 110), (k, (r, g, b))
+
+
+LONG = {"qa1": "l_panda_shoulder_joint_left_arm_1", "qb1": "r_panda_shoulder_joint_right_arm_1"}
+
+MEASURE = """<script>
+setTimeout(function () {
+  var names = [].map.call(document.querySelectorAll("#pkm-overlay .pkm-name"), function (e) {
+    return {text: e.textContent,
+            clipped: e.scrollWidth > e.clientWidth + 1 || e.scrollHeight > e.clientHeight + 1};
+  });
+  var peak = document.getElementById("pkm-peak"), frame = document.getElementById("pkm-frame");
+  var box = document.getElementById("pkm-overlay").getBoundingClientRect();
+  document.body.setAttribute("data-check", JSON.stringify({
+    names: names, peak: peak.textContent, frame: frame.textContent,
+    peak_top: peak.getBoundingClientRect().top, frame_top: frame.getBoundingClientRect().top,
+    right: box.right, width: innerWidth}));
+}, 1500);
+</script>
+"""
+
+
+@pytest.mark.browser
+def test_browser_legend_keeps_whole_names_and_separates_peak_and_frame(tmp_path, chromium):
+    text, spec = BARE_URDF, dict(BARE_SPEC)
+    for short, long in LONG.items():
+        text = text.replace(f'"{short}"', f'"{long}"')
+    spec["actuated"] = [LONG.get(a, a) for a in spec["actuated"]]
+    spec["seed"] = {LONG.get(k, k): v for k, v in spec["seed"].items()}
+    mech = pk.load(write_mechanism(tmp_path, text, spec, "long"))
+    Q = np.array([mech.q0] * 3)
+    taus = np.array([[1.0, -2.0], [3.0, 0.5], [0.0, 1.0]])
+    page = viz.export_path_html(mech, Q, tmp_path / "long.html", taus=taus, fps=2)
+    html = page.read_text(encoding="utf-8")
+    page.write_text(html.replace("</body>", MEASURE + "</body>"), encoding="utf-8")
+    dom = viz.rendered_dom(page, browser=chromium, budget_ms=3000, fragment="frame=1")
+    got = json.loads(unescape(re.search(r'data-check="([^"]*)"', dom).group(1)))
+    assert [n["text"] for n in got["names"]] == list(LONG.values())  # never cut
+    assert not any(n["clipped"] for n in got["names"])
+    assert got["peak"] == "max |tau| = 3.000 N·m"  # frame 2 (index 1): peak 3
+    assert got["frame"] == "frame 2 / 3"
+    assert got["frame_top"] > got["peak_top"]  # on a line of its own
+    assert got["right"] <= got["width"]

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import re
 
+import numpy as np
 import pytest
 
+import pkmtorque as pk
+from conftest import URDF
 from pkmtorque import viz
 from pkmtorque.errors import InputError, PkmError, ShapeError
 from pkmtorque.viz.page import fill, template
@@ -55,3 +59,20 @@ def test_templates_are_package_data_and_filled_once():
     assert fill("a __X__ b __Y__", X="__Y__", Y="y") == "a __Y__ b y"
     with pytest.raises(PkmError, match="__Z__"):
         fill("__Z__")
+
+
+def overlay_data(html: str) -> dict:
+    return json.loads(re.search(r"var D = (\{.*?\});\n", html).group(1).replace("<\\/", "</"))
+
+
+def test_overlay_names_the_unit_and_every_actuator_whole(rrr2, tmp_path):
+    q = rrr2.ik([0.075, 0.25, 0.0])
+    page = viz.export_html(rrr2, q, tmp_path / "p.html", tau=torques(rrr2, q, W2RRR))
+    data = overlay_data(page.read_text(encoding="utf-8"))
+    assert data["title"] == "actuator torques [N·m]" and data["unit"] == "N·m"
+    assert data["names"] == list(rrr2.actuated) and data["units"] == ["N·m"] * 4
+    stewart = pk.load(URDF / "stewart8.yaml")
+    html = viz.Scene(stewart).draw(tau=np.ones(8)).html()
+    assert overlay_data(html)["title"] == "actuator torques [N]"
+    # the overlay's script and style never cut a name
+    assert "ellipsis" not in template("overlay.css") + template("overlay.js")

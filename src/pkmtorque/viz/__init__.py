@@ -39,7 +39,7 @@ stays fast.
 from __future__ import annotations
 
 from .camera import FOV, Camera, frame_camera, plane_normal
-from .chromium import find_chromium, screenshot
+from .chromium import find_chromium, rendered_dom, screenshot
 from .colors import share_colors, torque_shares
 from .html import export_html, export_path_html, export_trajectory_html
 from .scene import Scene
@@ -58,6 +58,7 @@ __all__ = [
     "export_trajectory_html",
     "serve",
     "screenshot",
+    "rendered_dom",
     "find_chromium",
     "urdf_visuals",
     "resolve_mesh",

@@ -1,4 +1,5 @@
-"""Screenshots of a page in headless Chromium (software WebGL): what a person would see."""
+"""A page in headless Chromium (software WebGL): its screenshot (what a person would see)
+and its document after the scripts ran."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from pathlib import Path
 
 from ..errors import InputError, MissingDependency, PkmError
 
-__all__ = ["CHROMIUM_NAMES", "find_chromium", "screenshot"]
+__all__ = ["CHROMIUM_NAMES", "find_chromium", "screenshot", "rendered_dom"]
 
 #: executables looked for on the PATH, in this order
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
@@ -57,6 +58,53 @@ def screenshot(
         MissingDependency: no Chromium found.
         PkmError: Chromium failed or wrote no image.
     """
+    png = Path(png).resolve()
+    with contextlib.suppress(FileNotFoundError):
+        png.unlink()
+    page, res = _run(html, [f"--screenshot={png}"], size, budget_ms, browser, timeout, fragment)
+    if not png.is_file():
+        tail = res.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
+        raise PkmError(f"Chromium wrote no screenshot of {page} (exit {res.returncode}: {tail[0]})")
+    return png
+
+
+def rendered_dom(
+    html: str | Path,
+    *,
+    size: tuple[int, int] = (800, 600),
+    budget_ms: int = 3000,
+    browser: str | None = None,
+    timeout: float = 120,
+    fragment: str = "",
+) -> str:
+    """The page's document after its scripts ran, as headless Chromium serialises it.
+
+    Args: as :func:`screenshot`.
+
+    Returns:
+        The serialised HTML.
+
+    Raises:
+        MissingDependency: no Chromium found.
+        PkmError: Chromium failed or printed nothing.
+    """
+    page, res = _run(html, ["--dump-dom"], size, budget_ms, browser, timeout, fragment)
+    out = res.stdout.decode("utf-8", errors="replace")
+    if not out.strip():
+        tail = res.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
+        raise PkmError(f"Chromium printed no document of {page} (exit {res.returncode}: {tail[0]})")
+    return out
+
+
+def _run(
+    html: str | Path,
+    action: list[str],
+    size: tuple[int, int],
+    budget_ms: int,
+    browser: str | None,
+    timeout: float,
+    fragment: str,
+) -> tuple[Path, subprocess.CompletedProcess]:
     exe = browser or find_chromium()
     if exe is None:
         raise MissingDependency(
@@ -66,9 +114,6 @@ def screenshot(
     html = Path(html).resolve()
     if not html.is_file():
         raise InputError(f"{html}: no such file")
-    png = Path(png).resolve()
-    with contextlib.suppress(FileNotFoundError):
-        png.unlink()
     with tempfile.TemporaryDirectory(prefix="pkm-chromium-") as profile:
         cmd = [
             exe,
@@ -83,7 +128,7 @@ def screenshot(
             f"--user-data-dir={profile}",
             f"--virtual-time-budget={int(budget_ms)}",
             f"--window-size={int(size[0])},{int(size[1])}",
-            f"--screenshot={png}",
+            *action,
             html.as_uri() + (f"#{fragment}" if fragment else ""),
         ]
         try:
@@ -94,7 +139,4 @@ def screenshot(
             raise PkmError(f"Chromium took more than {timeout:g} s on {html}") from None
         except OSError as exc:
             raise MissingDependency(f"cannot run Chromium '{exe}': {exc.strerror}") from None
-    if not png.is_file():
-        tail = res.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no output"]
-        raise PkmError(f"Chromium wrote no screenshot of {html} (exit {res.returncode}: {tail[0]})")
-    return png
+    return html, res

@@ -448,8 +448,10 @@ class Scene:
                 "wrench " + ", ".join(f"{c} = {v:.4g}" for c, v in zip(comps, row, strict=True))
                 for row in (rows[:1] if w.ndim == 1 else rows)
             ]
+        unit = self._units[0] if len(set(self._units)) == 1 else ""
         return {
-            "title": "actuator torques",
+            "title": f"actuator torques [{unit}]" if unit else "actuator torques",
+            "unit": unit,
             "names": list(self.mech.actuated),
             "units": self._units,
             "taus": taus.tolist(),

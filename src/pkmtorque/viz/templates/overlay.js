@@ -1,40 +1,54 @@
 (function () {
   var D = __DATA__;
   var box = document.getElementById("pkm-overlay");
-  function el(tag, style, text) {
+  function el(tag, cls, text) {
     var e = document.createElement(tag);
-    if (style) e.style.cssText = style;
+    if (cls) e.className = cls;
     if (text !== undefined) e.textContent = text;
     return e;
   }
-  box.appendChild(el("div", "font-weight:bold;margin-bottom:3px", D.title));
+  // a name whole, with break opportunities after its underscores (no text added)
+  function name(text) {
+    var e = el("span", "pkm-name"), parts = text.split("_");
+    for (var i = 0; i < parts.length; i++) {
+      e.appendChild(document.createTextNode(parts[i] + (i < parts.length - 1 ? "_" : "")));
+      if (i < parts.length - 1) e.appendChild(document.createElement("wbr"));
+    }
+    e.title = text;
+    return e;
+  }
+  box.appendChild(el("div", "pkm-title", D.title));
+  var rows = el("div", "pkm-rows");
   var bars = [], vals = [];
   for (var i = 0; i < D.names.length; i++) {
-    var row = el("div", "display:flex;align-items:center;gap:6px;margin:2px 0");
-    row.appendChild(el("span", "min-width:28px;overflow:hidden;text-overflow:ellipsis;" +
-                       "white-space:nowrap;max-width:60px", D.names[i]));
-    var track = el("span", "flex:1;height:10px;background:#e3e3e3;border-radius:2px;" +
-                   "position:relative");
-    var bar = el("span", "position:absolute;left:0;top:0;bottom:0;border-radius:2px");
+    rows.appendChild(name(D.names[i]));
+    var track = el("span", "pkm-track"), bar = el("span", "pkm-bar");
     track.appendChild(bar);
-    row.appendChild(track);
-    var val = el("span", "min-width:84px;text-align:right;font-family:monospace;" +
-                 "font-size:11px");
-    row.appendChild(val);
-    box.appendChild(row);
+    rows.appendChild(track);
+    var val = el("span", "pkm-value");
+    rows.appendChild(val);
     bars.push(bar);
     vals.push(val);
   }
-  var peak = el("div", "margin-top:3px");
+  box.appendChild(rows);
+  var peak = el("div", "pkm-line pkm-peak");
+  peak.id = "pkm-peak";
   box.appendChild(peak);
-  var legend = el("div", "display:flex;align-items:center;gap:4px;margin-top:4px;" +
-                  "font-size:11px;color:#444");
+  var frame = null;
+  if (D.taus.length > 1) {
+    frame = el("div", "pkm-line pkm-frame");
+    frame.id = "pkm-frame";
+    box.appendChild(frame);
+  }
+  var legend = el("div", "pkm-legend");
   legend.appendChild(el("span", "", "0"));
-  legend.appendChild(el("span", "flex:1;height:8px;background:linear-gradient(to right," +
-                        D.blue + "," + D.red + ")"));
-  legend.appendChild(el("span", "", "1 = max |tau|"));
+  var gradient = el("span", "pkm-gradient");
+  gradient.style.background = "linear-gradient(to right," + D.blue + "," + D.red + ")";
+  legend.appendChild(gradient);
+  legend.appendChild(el("span", "", "max |tau|"));
   box.appendChild(legend);
-  var extra = el("div", "margin-top:3px;color:#444");
+  var extra = el("div", "pkm-note pkm-wrench");
+  extra.id = "pkm-wrench";
   box.appendChild(extra);
   var last = -1;
   function show(k) {
@@ -44,8 +58,8 @@
       bars[i].style.background = D.colors[k][i];
       vals[i].textContent = (t >= 0 ? "+" : "") + t.toPrecision(3) + " " + D.units[i];
     }
-    peak.textContent = "max |tau| = " + D.peaks[k].toPrecision(4) +
-      (D.taus.length > 1 ? "   frame " + (k + 1) + "/" + D.taus.length : "");
+    peak.textContent = "max |tau| = " + D.peaks[k].toPrecision(4) + (D.unit ? " " + D.unit : "");
+    if (frame) frame.textContent = "frame " + (k + 1) + " / " + D.taus.length;
     extra.textContent = D.wrench[Math.min(k, D.wrench.length - 1)] || "";
     last = k;
   }
