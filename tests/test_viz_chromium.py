@@ -176,3 +176,18 @@ def test_browser_legend_keeps_whole_names_and_separates_peak_and_frame(tmp_path,
     assert got["frame"] == "frame 2 / 3"
     assert got["frame_top"] > got["peak_top"]  # on a line of its own
     assert got["right"] <= got["width"]
+
+
+@pytest.mark.browser
+def test_browser_links_take_their_actuators_colours(rrr2, tmp_path, chromium):
+    q = rrr2.ik([0.075, 0.25, 0.0])
+    tau = np.array([1.0, 0.0, 0.0, 0.0])  # A at the peak, the others idle
+    page = viz.export_html(rrr2, q, tmp_path / "links.html", tau=tau)
+    img = shot(page, chromium)
+    cam = viz.Scene(rrr2).frame(q, overlay=True)
+    pin.forwardKinematics(rrr2.model, rrr2.data, q)
+    at = {rrr2.model.names[j]: rrr2.data.oMi[j].translation for j in range(1, rrr2.model.njoints)}
+    for a, b, want in (("A", "E", "red"), ("B", "F", "blue")):  # arm_l (A), arm_r (B)
+        x, y = pixel(cam, (at[a] + at[b]) / 2)
+        r, g, bl = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3).mean(axis=0)
+        assert (r > 150 and bl < 110) if want == "red" else (bl > 150 and r < 110), (a, (r, g, bl))

@@ -99,3 +99,24 @@ def test_actuator_markers_are_outside_the_loop_spheres_and_on_top():
     pin.forwardKinematics(rrr2.model, rrr2.data, rrr2.q0)
     want = [rrr2.data.oMi[j].translation for j in rrr2.actuator_joints]
     assert np.allclose(marker_positions(s2, rrr2.q0), want)
+
+
+def test_torques_colour_the_links_the_actuators_drive(rrr2, tmp_path):
+    q = rrr2.ik([0.075, 0.25, 0.0])
+    tau = np.array([0.5, -1.0, 0.25, 0.0])
+    scene = viz.Scene(rrr2).draw(q, tau=tau)
+    want = dict(zip(rrr2.actuated, viz.share_colors(viz.torque_shares(tau)), strict=True))
+    root = "meshcat/pkmtorque/mech"
+    for joint, link in (("01_A", "arm_l"), ("02_E", "fore_l"), ("04_B", "arm_r")):
+        got = node_properties(scene, f"{root}/{joint}/visual_{link}_0")["color"]
+        assert np.allclose(got, [*want[joint[3:]], 1.0])
+    # the bar and the base are driven by no actuator: they keep their URDF colours
+    assert not node_properties(scene, f"{root}/03_C/visual_bar_0")
+    assert "color" not in node_properties(scene, f"{root}/00_universe/visual_base_0")
+    # without visuals, the skeleton of the driven link takes the colour
+    bare = load_bare(tmp_path)
+    s2 = viz.Scene(bare).draw(tau=[1.0, 0.0])
+    red, blue = viz.share_colors([1.0, 0.0])
+    assert np.allclose(node_properties(s2, f"{root}/01_qa1/link_0")["color"][:3], red)
+    assert np.allclose(node_properties(s2, f"{root}/03_qb1/link_0")["color"][:3], blue)
+    assert not node_properties(s2, f"{root}/02_qa2/link_0")

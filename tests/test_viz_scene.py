@@ -11,6 +11,7 @@ import umsgpack
 
 from pkmtorque import viz
 from pkmtorque.errors import InputError, ShapeError
+from pkmtorque.viz.three import INTERPOLATE_DISCRETE
 from viz_helpers import W2RRR, circle_path, torques
 
 
@@ -49,15 +50,18 @@ def test_animation_tracks(rrr2):
     joint = "/meshcat/pkmtorque/mech/01_A"
     keys = clips[joint]["tracks"][0]["keys"]
     assert len(keys) == len(Q) + 1 and clips[joint]["fps"] == 10
-    # the actuator colours: one visible level per frame, the share rounded to 1/16
-    levels = [p for p in clips if "/actuator/level_" in p]
-    assert len(levels) == 4 * 17
+    # the colours of each actuator and of its link: its share's, frame by frame, held
     shares = viz.torque_shares(taus)
     k_b = list(rrr2.actuated).index("B")
-    for frame in range(len(Q)):
-        on = [p for p in levels if "/04_B/" in p and clips[p]["tracks"][0]["keys"][frame]["value"]]
-        assert on == [
-            f"/meshcat/pkmtorque/mech/04_B/actuator/level_"
-            f"{int(np.rint(shares[frame, k_b] * 16)):02d}"
-        ]
+    marker = f"/meshcat/{scene.actuator_paths[k_b]}/sphere/<object>"
+    link = "/meshcat/pkmtorque/mech/04_B/visual_arm_r_0/<object>"
+    for path in (marker, link):
+        (track,) = clips[path]["tracks"]
+        assert track["name"] == ".material.color" and track["type"] == "color"
+        assert track["interpolation"] == INTERPOLATE_DISCRETE
+        got = [key["value"] for key in track["keys"]]
+        want = viz.share_colors(shares[:, k_b])
+        assert np.allclose(got, np.vstack([want, want[-1:]]), atol=1e-3)
+    colored = [p for p in clips if p.endswith("/<object>")]
+    assert len(colored) == 4 + 4  # four markers, the four arms they drive
     assert "/meshcat/pkmtorque/wrench" in clips

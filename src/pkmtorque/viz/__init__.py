@@ -6,11 +6,14 @@ animates a path of them) into a ``meshcat.Visualizer``:
 - the URDF's visual geometry where it has some (boxes, cylinders, spheres and STL / OBJ / DAE
   meshes), read with ``yourdfpy``;
 - a skeleton for the links without visuals: joints as spheres, links as cylinders from their
-  joint to the next joints and to their child frames (loop frames, the end-effector, ...);
+  URDF parent to the next joints and to their child frames (loop frames, the end-effector,
+  ...), the base and a floating platform as outlines, linear actuators as housing and rod;
 - the loop closures as translucent green spheres at both frames of each loop, the
   end-effector frame as a red-green-blue triad;
-- the actuated joints as larger spheres coloured by their share of the peak torque
-  ``|tau_i| / max_k |tau_k|`` (blue 0 -> red 1) when torques are given, orange otherwise;
+- the actuated joints as larger spheres, drawn over everything, coloured by their share of
+  the peak torque ``|tau_i| / max_k |tau_k|`` (blue 0 -> red 1) when torques are given,
+  orange otherwise; the link each one drives (its joint's child link, meshes or skeleton)
+  takes the same colour;
 - the force part of the end-effector wrench as a magenta arrow from the end-effector
   origin, its longest one 0.3 x the mechanism's size.
 

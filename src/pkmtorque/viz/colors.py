@@ -28,7 +28,6 @@ __all__ = [
     "C_BACKGROUND_BOTTOM",
     "TRIAD",
     "LOOP_OPACITY",
-    "LEVELS",
 ]
 
 #: joints (not actuated) of the skeleton
@@ -54,8 +53,6 @@ TRIAD = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.1, 0.2, 0.95))
 BLUE = np.array([0.13, 0.33, 1.0])
 RED = np.array([0.95, 0.08, 0.08])
 LOOP_OPACITY = 0.55
-#: colour steps of the actuators in an animation (their share rounded to 1 / LEVELS)
-LEVELS = 16
 
 
 def torque_shares(tau: Any) -> np.ndarray:

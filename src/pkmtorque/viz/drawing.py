@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -24,11 +25,9 @@ from .colors import (
     C_LINK,
     C_LOOP,
     C_WRENCH,
-    LEVELS,
     LOOP_OPACITY,
     TRIAD,
     hex_color,
-    share_colors,
 )
 from .meshes import visual_geometry
 from .skeleton import is_prismatic, prismatic_strokes, skeleton_segments
@@ -46,9 +45,9 @@ __all__ = [
     "node_paths",
     "sanitize",
     "marker_scale",
+    "Drawn",
     "draw_mechanism",
     "draw_marker",
-    "draw_level_spheres",
     "draw_floor",
     "draw_wrench_arrow",
     "wrench_transform",
@@ -118,9 +117,24 @@ def _cylinder(node, a: np.ndarray, b: np.ndarray, radius: float, material) -> No
     node.set_transform(homog(align_y(d), (np.asarray(a) + np.asarray(b)) / 2))
 
 
+@dataclass(frozen=True)
+class Drawn:
+    """The objects :func:`draw_mechanism` made that a scene colours by torque.
+
+    Attributes:
+        markers: each actuator's marker node (its sphere is ``MARKER/sphere``), in
+            ``mech.actuated`` order.
+        links: each actuator's driven link (the child link of its joint, with the links
+            fixed to it): its visuals' or skeleton's nodes and their opacities.
+    """
+
+    markers: tuple[str, ...]
+    links: tuple[tuple[tuple[str, float], ...], ...]
+
+
 def draw_mechanism(
     vis, mech, visuals: dict[str, list[Visual]], size: float, configurations: np.ndarray
-) -> list[str]:
+) -> Drawn:
     """Create every object of the mechanism once, sized on it.
 
     Args:
@@ -132,14 +146,15 @@ def draw_mechanism(
             linear actuators are sized on them).
 
     Returns:
-        The actuators' nodes (under which their sphere is ``sphere``), in ``mech.actuated``
-        order.
+        The markers and driven links of the actuators (:class:`Drawn`).
     """
     import meshcat.geometry as mg
 
     model, L = mech.model, size
     nodes = node_paths(model)
     has_visual = [False] * model.njoints
+    # per joint, the nodes of its link's objects and their opacities
+    parts: list[list[tuple[str, float]]] = [[] for _ in range(model.njoints)]
     # URDF visuals on the link frames
     for f in model.frames:
         if f.type != pin.FrameType.BODY or f.name not in visuals:
@@ -150,10 +165,11 @@ def draw_mechanism(
                 continue
             r, g, b, a = v.rgba
             mat = mg.MeshPhongMaterial(color=hex_color((r, g, b)), opacity=float(a))
-            node = vis[f"{nodes[f.parentJoint]}/visual_{sanitize(f.name)}_{k}"]
-            node.set_object(geom, mat)
-            node.set_transform(f.placement.homogeneous @ v.origin @ intrinsic)
+            path = f"{nodes[f.parentJoint]}/visual_{sanitize(f.name)}_{k}"
+            vis[path].set_object(geom, mat)
+            vis[path].set_transform(f.placement.homogeneous @ v.origin @ intrinsic)
             has_visual[f.parentJoint] = True
+            parts[f.parentJoint].append((path, float(a)))
     # skeleton for the joints whose links have no visuals
     K = marker_scale(model, L)
     r_link = R_LINK * math.sqrt(K * L)
@@ -163,6 +179,7 @@ def draw_mechanism(
             continue
         for n, (a, b) in enumerate(skeleton_segments(model, jid, L)):
             _cylinder(vis[f"{nodes[jid]}/link_{n}"], a, b, r_link, link_mat)
+            parts[jid].append((f"{nodes[jid]}/link_{n}", 1.0))
     # linear actuators: a housing on the parent, a rod on the moving end
     strokes = prismatic_strokes(model, list(mech.actuator_joints), configurations, L)
     for k, st in strokes.items():
@@ -173,6 +190,7 @@ def draw_mechanism(
         _cylinder(vis[f"{parent}/housing_{name}"], h0, h1, 1.8 * r_link, link_mat)
         if st.rod > 0:
             _cylinder(vis[f"{nodes[k]}/rod"], np.zeros(3), -st.rod * st.axis, r_link, link_mat)
+            parts[k].append((f"{nodes[k]}/rod", 1.0))
     # joints; the actuators on top of everything (a marker inside a mesh or a loop sphere
     # stays visible), a linear actuator's in the middle of its housing, not at its tip
     act = {jid: k for k, jid in enumerate(mech.actuator_joints)}
@@ -214,7 +232,7 @@ def draw_mechanism(
                 mg.Cylinder(ell, 0.9 * r_link), mg.MeshPhongMaterial(color=hex_color(color))
             )
             node.set_transform(homog(align_y(d), d * ell / 2))
-    return act_paths
+    return Drawn(tuple(act_paths), tuple(tuple(parts[j]) for j in mech.actuator_joints))
 
 
 def draw_marker(node, radius: float, rgb) -> None:
@@ -228,22 +246,6 @@ def draw_marker(node, radius: float, rgb) -> None:
         color=hex_color(rgb), transparent=True, opacity=1.0, side=0, depthTest=False
     )
     node.set_object(OrderedMesh(mg.Sphere(radius), mat, MARKER_ORDER))
-
-
-def draw_level_spheres(vis, act_paths: list[str], radius: float) -> None:
-    """Per actuator, one sphere per colour level (an animation shows one at a time: the
-    nodes stay put, which a material animation of a replaced object would not).
-
-    Args:
-        vis: the visualizer.
-        act_paths: the actuators' nodes.
-        radius: the spheres' radius [m].
-    """
-
-    for path in act_paths:
-        vis[f"{path}/sphere"].set_property("visible", False)
-        for k, c in enumerate(share_colors(np.linspace(0, 1, LEVELS + 1))):
-            draw_marker(vis[f"{path}/level_{k:02d}"], radius, c)
 
 
 def nice(x: float) -> float:

@@ -17,7 +17,6 @@ from .colors import (
     BLUE,
     C_BACKGROUND_BOTTOM,
     C_BACKGROUND_TOP,
-    LEVELS,
     RED,
     css_color,
     share_colors,
@@ -26,10 +25,8 @@ from .colors import (
 from .drawing import (
     L_ARROW,
     L_TRIAD,
-    R_ACTUATOR,
     R_LOOP,
     draw_floor,
-    draw_level_spheres,
     draw_mechanism,
     draw_wrench_arrow,
     marker_scale,
@@ -128,7 +125,7 @@ class Scene:
         self._built = False
         self._size = 1.0
         self._act_paths: list[str] = []
-        self._levels = False
+        self._link_paths: list[list[tuple[str, float]]] = []
         self._anim_fps: float | None = None
         self._overlay: dict[str, Any] | None = None
         self._has_wrench = False
@@ -304,7 +301,9 @@ class Scene:
 
     def _build(self, Q: np.ndarray) -> None:
         if not self._built:
-            self._act_paths = draw_mechanism(self.vis, self.mech, self._visuals, self._size, Q)
+            drawn = draw_mechanism(self.vis, self.mech, self._visuals, self._size, Q)
+            self._act_paths = list(drawn.markers)
+            self._link_paths = [list(p) for p in drawn.links]
             self._built = True
 
     def _ensure_wrench_arrow(self) -> None:
@@ -324,7 +323,8 @@ class Scene:
 
         Args:
             q: (nq,) configuration (default: the seed q0).
-            tau: (n_actuated,) actuator torques [N·m or N]: colours the actuators.
+            tau: (n_actuated,) actuator torques [N·m or N]: colours each actuator and the
+                link it drives by its share of the peak torque.
             wrench: end-effector wrench in the task's components (``mech.wrench_components``,
                 e.g. fx, fy, mz) [N, N·m]: its force is drawn as an arrow.
 
@@ -355,10 +355,20 @@ class Scene:
                 self.vis[path].set_transform(omi[jid])
 
     def _color_actuators(self, colors: np.ndarray) -> None:
-        for path, c in zip(self._act_paths, colors, strict=True):
-            self.vis[f"{path}/sphere"].set_property(
-                "color", [float(c[0]), float(c[1]), float(c[2]), 1.0]
-            )
+        """Each actuator's marker and driven link in its share's colour."""
+        for k, c in enumerate(colors):
+            rgb = [float(x) for x in c[:3]]
+            self.vis[f"{self._act_paths[k]}/sphere"].set_property("color", [*rgb, 1.0])
+            for path, alpha in self._link_paths[k]:
+                self.vis[path].set_property("color", [*rgb, alpha])
+
+    def _colored_nodes(self) -> list[list[str]]:
+        """Per actuator, the meshes its colour goes on (the objects under the nodes)."""
+        return [
+            [f"{self._act_paths[k]}/sphere/<object>"]
+            + [f"{path}/<object>" for path, _ in self._link_paths[k]]
+            for k in range(len(self._act_paths))
+        ]
 
     def animate(
         self, Q: Any, taus: Any = None, wrench: Any = None, fps: float = 30, loop: bool = True
@@ -368,7 +378,7 @@ class Scene:
         Args:
             Q: (N, nq) configurations.
             taus: (N, n_actuated) torques along the path [N·m or N] (or one (n,) row): the
-                actuator colours change frame by frame.
+                colours of the actuators and of the links they drive change frame by frame.
             wrench: (m,) or (N, m) end-effector wrench [N, N·m].
             fps: frames per second.
             loop: play it over and over (else once).
@@ -377,6 +387,8 @@ class Scene:
             The scene itself.
         """
         from meshcat.animation import Animation
+
+        from .three import step_tracks
 
         if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
             raise InputError(f"fps: expected a positive number, got {fps}")
@@ -387,16 +399,10 @@ class Scene:
         self.frame(Q, wrench=wrench, overlay=tau_all is not None)
         self._build(Q)
         self._pose(Q[0])
-        levels = None
+        colors = None
         if tau_all is not None:
-            levels = np.rint(torque_shares(tau_all) * LEVELS).astype(int)
-            if not self._levels:
-                r = R_ACTUATOR * marker_scale(self.model, self._size)
-                draw_level_spheres(self.vis, self._act_paths, r)
-                self._levels = True
-            for path, lv in zip(self._act_paths, levels[0], strict=True):
-                for k in range(LEVELS + 1):
-                    self.vis[f"{path}/level_{k:02d}"].set_property("visible", bool(k == lv))
+            colors = np.round(share_colors(torque_shares(tau_all)), 3)
+            self._color_actuators(colors[0])
         fmax = float(np.linalg.norm(forces, axis=1).max()) if forces is not None else 0.0
         if forces is not None:
             self._ensure_wrench_arrow()
@@ -413,12 +419,10 @@ class Scene:
             with anim.at_frame(self.vis, k) as frame:
                 for jid in range(1, self.model.njoints):
                     frame[paths[jid]].set_transform(omi[jid])
-                if levels is not None:
-                    for path, lv in zip(self._act_paths, levels[kk], strict=True):
-                        for m in range(LEVELS + 1):
-                            frame[f"{path}/level_{m:02d}"].set_property(
-                                "visible", "boolean", bool(m == lv)
-                            )
+                if colors is not None:
+                    for nodes, c in zip(self._colored_nodes(), colors[kk], strict=True):
+                        for node in nodes:
+                            frame[node].set_property("material.color", "color", c.tolist())
                 if forces is not None:
                     t = self._wrench_transform(omf, forces[kk], fmax)
                     s = float(np.linalg.norm(t[:3, 0]))
@@ -426,6 +430,8 @@ class Scene:
                     r[:3, :3] /= s
                     frame["pkmtorque/wrench"].set_transform(r)
                     frame["pkmtorque/wrench"].set_property("scale", "vector3", [s, s, s])
+        # a colour holds for its frame (three.js would blend it into the next one's)
+        step_tracks(anim, "color")
         self.vis.set_animation(anim, play=True, repetitions=10**6 if loop else 1)
         self._anim_fps = float(fps)
         self._overlay = self._overlay_data(tau_all, wrench, n, fps=fps)

@@ -8,10 +8,15 @@ need it, so that ``import pkmtorque.viz`` stays free of meshcat.
 
 from __future__ import annotations
 
-import meshcat.geometry as mg
+import warnings
+
 import numpy as np
 import umsgpack
-from meshcat.animation import AnimationTrack
+
+with warnings.catch_warnings():  # meshcat's server module warns on import
+    warnings.simplefilter("ignore", DeprecationWarning)
+    import meshcat.geometry as mg
+    from meshcat.animation import AnimationTrack
 
 __all__ = ["OrderedMesh", "IndexedMesh", "StepTrack", "INTERPOLATE_DISCRETE", "step_tracks"]
 
