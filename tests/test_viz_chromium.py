@@ -191,3 +191,18 @@ def test_browser_links_take_their_actuators_colours(rrr2, tmp_path, chromium):
         x, y = pixel(cam, (at[a] + at[b]) / 2)
         r, g, bl = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3).mean(axis=0)
         assert (r > 150 and bl < 110) if want == "red" else (bl > 150 and r < 110), (a, (r, g, bl))
+
+
+@pytest.mark.browser
+def test_browser_simplified_meshes_render_tinted(tmp_path, chromium):
+    """The dual arm's meshes, simplified and sent once for both arms, render on both, in
+    their actuators' colours."""
+    dual = pk.load(URDF / "dual_ur5.yaml")
+    tau = np.linspace(0.0, 1.0, 12)
+    page = viz.export_html(dual, None, tmp_path / "dual.html", tau=tau)
+    img = shot(page, chromium, budget_ms=6000)
+    blank = shot(empty_page(dual, dual.q0, tmp_path / "empty.html", overlay=True), chromium)
+    assert changed(img, blank) > 0.05
+    red = (img[..., 0] > 150) & (img[..., 2] < 110)
+    blue = (img[..., 2] > 150) & (img[..., 0] < 110)
+    assert red.mean() > 0.01 and blue.mean() > 0.005

@@ -12,7 +12,7 @@ import pkmtorque as pk
 from conftest import URDF
 from pkmtorque import viz
 from pkmtorque.errors import InputError, PkmError, ShapeError
-from pkmtorque.viz.page import fill, template
+from pkmtorque.viz.page import fill, page_commands, split_commands, template
 from viz_helpers import W2RRR, circle_path, torques
 
 
@@ -46,7 +46,7 @@ def test_export_path_and_trajectory_html(rrr2, tmp_path):
     p2 = viz.export_trajectory_html(rrr2, Q, taus, W2RRR, tmp_path / "traj.html")
     for p in (p1, p2):
         html = p.read_text(encoding="utf-8")
-        assert html.count('fetch("data:application/octet-binary;base64,') > 20
+        assert len(page_commands(html)) > 20
         assert '"taus"' in html
     plain = viz.export_trajectory_html(rrr2, Q, None, None, tmp_path / "plain.html")
     assert "pkm-overlay" not in plain.read_text(encoding="utf-8")
@@ -76,3 +76,59 @@ def test_overlay_names_the_unit_and_every_actuator_whole(rrr2, tmp_path):
     assert overlay_data(html)["title"] == "actuator torques [N]"
     # the overlay's script and style never cut a name
     assert "ellipsis" not in template("overlay.css") + template("overlay.js")
+
+
+def test_page_replays_the_recorded_commands_exactly(rrr2):
+    scene = viz.Scene(rrr2).animate(circle_path(rrr2, 3), taus=np.ones((3, 4)))
+    assert page_commands(scene.html()) == scene.vis.window.commands()
+    # the animation's keys in single precision (three.js keeps float32), the rest as it is
+    anim = scene.vis.window.tree.animation
+    assert b"\xca" in anim and b"\xcb" not in anim
+    assert b"\xcb" in scene.vis.window.tree["meshcat"]["pkmtorque"].transform
+
+
+def test_split_commands_keeps_each_blob_once():
+    import umsgpack
+
+    mesh = bytes(range(256)) * 8
+    cmds = [umsgpack.packb({"a": i, "data": mesh, "n": "x"}) for i in range(3)]
+    cmds.append(umsgpack.packb({"small": b"abc"}))
+    table, parts = split_commands(cmds)
+    assert table == [mesh]
+    assert [b"".join(table[p] if isinstance(p, int) else p for p in ps) for ps in parts] == cmds
+    assert parts[-1] == [cmds[-1]]
+
+
+@pytest.fixture(scope="module")
+def dual():
+    return pk.load(URDF / "dual_ur5.yaml")
+
+
+def test_dual_arm_meshes_are_sent_once(dual):
+    scene = viz.Scene(dual).draw()
+    commands = scene.vis.window.commands()
+    table, parts = split_commands(commands)
+    assert len(set(table)) == len(table)
+    refs: dict[int, int] = {}
+    for ps in parts:
+        for p in ps:
+            if isinstance(p, int):
+                refs[p] = refs.get(p, 0) + 1
+    # the two arms show the same seven meshes: every mesh blob is used twice, sent once
+    assert len(refs) >= 7 and all(n == 2 for n in refs.values())
+
+
+def test_dual_arm_pages_are_small(dual, tmp_path, capsys):
+    from pkmtorque.cli import main
+
+    still = tmp_path / "dual.html"
+    assert main(["show", "dual_ur5", "--wrench=0,0,-20,0,0,0", "--html", str(still)]) == 0
+    anim = tmp_path / "dual_traj.html"
+    argv = ["trajectory", "dual_ur5", "--circle", "0,0,0.03", "--samples", "200"]
+    argv += ["--wrench=0,0,-20,0,0,0", "--html", str(anim)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    # 18.7 MB and 20.3 MB before the meshes were shared, simplified and sent in binary
+    assert still.stat().st_size < 6_000_000
+    assert anim.stat().st_size < 8_000_000
+    assert len(page_commands(anim.read_text(encoding="utf-8"))) > 50

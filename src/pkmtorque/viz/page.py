@@ -17,7 +17,15 @@ from typing import Any
 
 from ..errors import PkmError
 
-__all__ = ["template", "fill", "viewer_js", "static_page", "add_overlay"]
+__all__ = [
+    "template",
+    "fill",
+    "viewer_js",
+    "split_commands",
+    "static_page",
+    "page_commands",
+    "add_overlay",
+]
 
 _PLACEHOLDER = re.compile(r"__([A-Z0-9_]+)__")
 
@@ -51,15 +59,103 @@ def viewer_js() -> str:
     )
 
 
+def _blobs(value: Any, out: list[bytes], least: int) -> None:
+    """Collect the byte strings of a decoded command (mesh data) of at least ``least``
+    bytes: binary, extension payloads (typed arrays) and long text (COLLADA, OBJ)."""
+    import umsgpack
+
+    if isinstance(value, dict):
+        for v in value.values():
+            _blobs(v, out, least)
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            _blobs(v, out, least)
+    elif isinstance(value, umsgpack.Ext):
+        if len(value.data) >= least:
+            out.append(bytes(value.data))
+    elif isinstance(value, (bytes, bytearray)):
+        if len(value) >= least:
+            out.append(bytes(value))
+    elif isinstance(value, str) and len(value) >= least:
+        out.append(value.encode("utf-8"))
+
+
+def split_commands(
+    commands: Iterable[bytes], least: int = 1024
+) -> tuple[list[bytes], list[list[bytes | int]]]:
+    """Packed commands as parts, their large byte strings shared: each distinct one is kept
+    once in a table and referred to by its index.
+
+    Args:
+        commands: meshcat commands, each packed with msgpack.
+        least: byte strings from this length [bytes] go into the table.
+
+    Returns:
+        The table, and per command its parts (bytes, or an index into the table); joining
+        a command's parts gives it back.
+    """
+    import umsgpack
+
+    table: list[bytes] = []
+    index: dict[bytes, int] = {}
+    out: list[list[bytes | int]] = []
+    for packed in commands:
+        found: list[bytes] = []
+        _blobs(umsgpack.unpackb(packed), found, least)
+        parts: list[bytes | int] = []
+        at = 0
+        for blob in found:
+            where = packed.find(blob, at)
+            if where < 0:  # not verbatim in the packing (never for msgpack): keep it inline
+                continue
+            if blob not in index:
+                index[blob] = len(table)
+                table.append(blob)
+            if where > at:
+                parts.append(packed[at:where])
+            parts.append(index[blob])
+            at = where + len(blob)
+        if at < len(packed) or not parts:
+            parts.append(packed[at:])
+        out.append(parts)
+    return table, out
+
+
 def static_page(commands: Iterable[bytes]) -> str:
-    """The self-contained page that replays packed meshcat commands, in order.
+    """The self-contained page that replays packed meshcat commands, in order; a mesh that
+    several commands hold is written once.
 
     Args:
         commands: meshcat commands, each packed with msgpack.
     """
-    one = template("command.js")
-    js = "".join(fill(one, BASE64=base64.b64encode(c).decode("ascii")) for c in commands)
+
+    def b64(b: bytes) -> str:
+        return base64.b64encode(b).decode("ascii")
+
+    table, split = split_commands(commands)
+    data = {
+        "blobs": [b64(b) for b in table],
+        "commands": [[p if isinstance(p, int) else b64(p) for p in parts] for parts in split],
+    }
+    js = fill(template("commands.js"), DATA=json.dumps(data, separators=(",", ":")))
     return fill(template("page.html"), VIEWER_JS=viewer_js(), COMMANDS=js)
+
+
+def page_commands(page: str) -> list[bytes]:
+    """The packed commands a page of :func:`static_page` replays (for checks).
+
+    Raises:
+        PkmError: the page holds no recorded scene.
+    """
+    m = re.search(r"var P = (\{.*?\});\n", page)
+    if m is None:
+        raise PkmError("the page holds no recorded scene")
+    data = json.loads(m.group(1))
+    blobs = [base64.b64decode(b) for b in data["blobs"]]
+    return [
+        b"".join(blobs[p] if isinstance(p, int) else base64.b64decode(p) for p in parts)
+        for parts in data["commands"]
+    ]
 
 
 def _script(js: str) -> str:

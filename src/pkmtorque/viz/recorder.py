@@ -35,7 +35,10 @@ class Recorder:
         data = command.lower()
         cmd = data["type"]
         path = [p for p in data.get("path", "").split("/") if p]
-        packed = umsgpack.packb(data)
+        # an animation's thousands of keys in single precision (three.js keeps them as
+        # float32 anyway); the scene's geometry and placements as they are
+        precision = "single" if cmd == "set_animation" else "double"
+        packed = umsgpack.packb(data, force_float_precision=precision)
         if cmd == "set_transform":
             find_node(self.tree, path).transform = packed
         elif cmd == "set_object":

@@ -56,6 +56,15 @@ def import_meshcat():
     return meshcat
 
 
+def _significant(x: np.ndarray, digits: int = 6) -> np.ndarray:
+    """x rounded to some significant digits (the overlay shows 3 or 4)."""
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore"):
+        mag = np.where(x != 0, np.floor(np.log10(np.abs(np.where(x != 0, x, 1.0)))), 0.0)
+    scale = 10.0 ** (digits - 1 - mag)
+    return np.round(x * scale) / scale
+
+
 class Scene:
     """A mechanism drawn in a meshcat viewer.
 
@@ -460,9 +469,9 @@ class Scene:
             "unit": unit,
             "names": list(self.mech.actuated),
             "units": self._units,
-            "taus": taus.tolist(),
+            "taus": _significant(taus).tolist(),
             "colors": [[css_color(c) for c in row] for row in colors],
-            "peaks": peaks.tolist(),
+            "peaks": _significant(peaks).tolist(),
             "scale": float(peaks.max()) if peaks.size else 0.0,
             "fps": float(fps),
             "wrench": w_text,

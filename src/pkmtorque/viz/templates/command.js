@@ -1,4 +1,0 @@
-
-fetch("data:application/octet-binary;base64,__BASE64__")
-    .then(res => res.arrayBuffer())
-    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));
