@@ -181,7 +181,18 @@ def test_no_module_reads_another_objects_private_attributes():
     assert found == []
 
 
-@pytest.mark.parametrize("name", sorted(set(MODULES) - {"pkmtorque.viz"}))  # viz: being split
+@pytest.mark.parametrize("name", sorted(MODULES))
 def test_modules_a_newcomer_reads_in_one_sitting(name):
     lines = MODULES[name].read_text(encoding="utf-8").count("\n")
     assert lines <= 700, f"{name}: {lines} lines"
+
+
+def test_every_package_is_installed():
+    """A non-editable install ships exactly the packages pyproject.toml lists: every package
+    of the source tree must be there (a missing one breaks only installed copies)."""
+    import tomllib
+
+    config = tomllib.loads((SRC.parent.parent / "pyproject.toml").read_text(encoding="utf-8"))
+    listed = set(config["tool"]["setuptools"]["packages"]) - {"pkmtorque.models"}
+    packages = {name for name in MODULES if _is_package(name)}
+    assert packages == listed
