@@ -32,6 +32,7 @@ __all__ = [
     "ActuationSolver",
     "null_space",
     "independent_rows",
+    "singular_extremes",
     "square_rows",
     "singularity_error",
     "ROUTES",
@@ -268,10 +269,7 @@ class ActuationSolver:
             lam_b = np.linalg.eigvalsh(np.swapaxes(b, 1, 2) @ b)
             sigma_task = np.where(ok, 1.0 / np.sqrt(lam_b[:, -1]), 0.0)
             sigma_task_max = 1.0 / np.sqrt(np.maximum(lam_b[:, 0], 1e-300))
-            # singular values of j itself (not of j j^T, whose eigenvalues lose half the
-            # digits: a rank-deficient j must come out below singular_tol)
-            sj = np.linalg.svd(j, compute_uv=False)
-        sigma_min, sigma_max = sj[:, -1], sj[:, 0]
+            sigma_min, sigma_max = singular_extremes(j)
         flags[(sigma_task <= self.singular_tol * sigma_task_max) | ~ok] = "task"
         flags[(flags == "") & (sigma_min <= self.singular_tol * sigma_max)] = "actuation"
         if not self.has_square_route and self.nc:
@@ -290,6 +288,24 @@ class ActuationSolver:
             return np.linalg.solve(a, rhs)
         at = np.swapaxes(a, 1, 2)
         return at @ np.linalg.solve(a @ at, rhs)
+
+
+def singular_extremes(j: np.ndarray, refine: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest and largest singular values of stacked (N, m, n) matrices, m <= n.
+
+    From the eigenvalues of ``j j^T`` (several times cheaper than an SVD), which carry
+    ``sigma_min`` to a relative accuracy of about ``eps (sigma_max / sigma_min)^2``: where the
+    ratio falls below ``refine`` (1e-10 relative at worst) the SVD of j itself decides, so
+    that a rank-deficient j comes out below any singularity threshold.
+    """
+    lam = np.linalg.eigvalsh(j @ np.swapaxes(j, -1, -2))
+    sigma_max = np.sqrt(np.maximum(lam[:, -1], 0.0))
+    sigma_min = np.sqrt(np.maximum(lam[:, 0], 0.0))
+    low = np.flatnonzero(~(sigma_min > refine * sigma_max))
+    if low.size:
+        sv = np.linalg.svd(j[low], compute_uv=False)
+        sigma_min[low], sigma_max[low] = sv[:, -1], sv[:, 0]
+    return sigma_min, sigma_max
 
 
 def _regular(a: np.ndarray, square: bool) -> np.ndarray:

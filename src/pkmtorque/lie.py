@@ -21,6 +21,7 @@ import pinocchio as pin
 
 __all__ = [
     "skew",
+    "cross",
     "cross_rows",
     "log3",
     "jlog3",
@@ -52,9 +53,24 @@ def skew(w: np.ndarray) -> np.ndarray:
     return k
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` for (..., 3) vectors, by components (numpy's cross costs several times more
+    on small stacked arrays)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def cross_rows(a: np.ndarray, m: np.ndarray) -> np.ndarray:
     """``skew(a) @ m`` for (..., 3) vectors and (..., 3, k) matrices (column-wise a x m)."""
-    return np.cross(a[..., :, None], m, axis=-2)
+    a = a[..., :, None]
+    out = np.empty(np.broadcast_shapes(a.shape, m.shape))
+    out[..., 0, :] = a[..., 1, :] * m[..., 2, :] - a[..., 2, :] * m[..., 1, :]
+    out[..., 1, :] = a[..., 2, :] * m[..., 0, :] - a[..., 0, :] * m[..., 2, :]
+    out[..., 2, :] = a[..., 0, :] * m[..., 1, :] - a[..., 1, :] * m[..., 0, :]
+    return out
 
 
 def _series(

@@ -45,6 +45,13 @@ class _Joint(NamedTuple):
     iv: int
 
 
+def _columns(cols: list[int]) -> np.ndarray | slice:
+    """Velocity indices as a slice where they are contiguous (basic indexing is cheaper)."""
+    if cols and cols == list(range(cols[0], cols[0] + len(cols))):
+        return slice(cols[0], cols[0] + len(cols))
+    return np.array(cols, dtype=int)
+
+
 def _rmul(a: np.ndarray, m: np.ndarray) -> np.ndarray:
     """``a @ m`` for stacked (N, 3, 3) ``a`` and a constant (3, k) ``m``: one BLAS product
     over the N samples instead of N small ones."""
@@ -72,13 +79,13 @@ class FrameBatch(NamedTuple):
     Attributes:
         r: world rotations (N, 3, 3).
         p: world positions (N, 3) [m].
-        cols: the velocity indices of the frame's support (k,).
+        cols: the velocity indices of the frame's support (k,): a slice where contiguous.
         jac: its LOCAL_WORLD_ALIGNED Jacobian on those columns (N, 6, k); zero elsewhere.
     """
 
     r: np.ndarray
     p: np.ndarray
-    cols: np.ndarray
+    cols: np.ndarray | slice
     jac: np.ndarray
 
 
@@ -220,13 +227,14 @@ class BatchKinematics:
             self._frames[fid] = (
                 jid,
                 np.hstack([f.placement.rotation, f.placement.translation[:, None]]),
-                np.array(cols, dtype=int),
+                _columns(cols),
             )
         jid, local, cols = self._frames[fid]
         rp = _rmul(pl.rot[jid], local)
         r, p = rp[:, :, :3], pl.pos[jid] + rp[:, :, 3]
         n = p.shape[0]
-        jac = np.zeros((n, 6, cols.size))
+        width = cols.stop - cols.start if isinstance(cols, slice) else cols.size
+        jac = np.empty((n, 6, width))  # every entry is written below
         k = 0
         for j in self._support[jid]:
             kind = self._joints[j - 1].kind
@@ -234,6 +242,7 @@ class BatchKinematics:
                 ang = pl.rot[j]  # (N, 3, 3): world axes of the joint frame
                 if kind == "FF":
                     jac[:, :3, k : k + 3] = ang
+                    jac[:, 3:, k : k + 3] = 0.0
                     k += 3
                 # a rotation about the joint's axes moves p by w x (p - p_j)
                 jac[:, :3, k : k + 3] = -lie.cross_rows(p - pl.pos[j], ang)
@@ -241,10 +250,11 @@ class BatchKinematics:
                 k += 3
             elif kind == "P":
                 jac[:, :3, k] = pl.axes[j]
+                jac[:, 3:, k] = 0.0
                 k += 1
             else:
                 a = pl.axes[j]
-                jac[:, :3, k] = np.cross(a, p - pl.pos[j])
+                jac[:, :3, k] = lie.cross(a, p - pl.pos[j])
                 jac[:, 3:, k] = a
                 k += 1
         return FrameBatch(r, p, cols, jac)

@@ -24,7 +24,7 @@ import pinocchio as pin
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
 
-__all__ = ["BlockSolver", "Block", "small_solve", "structural_pattern"]
+__all__ = ["BlockSolver", "Block", "small_det", "small_solve", "structural_pattern"]
 
 
 def structural_pattern(model: pin.Model, row_frames: list[tuple[int, ...]], sizes: list[int]):
@@ -192,6 +192,21 @@ class BlockSolver:
             groups.setdefault(key, []).append(blk)
         return [groups[key] for key in sorted(groups)]
 
+    @property
+    def square(self) -> bool:
+        """Whether every block is square (no idle motions)."""
+        return self.usable and all(blk.square for blk in self.blocks)
+
+    def det_signs(self, a: np.ndarray) -> np.ndarray:
+        """Per sample, the sign of det(a) up to one constant sign (the permutation to block
+        form, the same for every sample): the product of its diagonal blocks' signs. For a
+        square structure only; 0 where a block is singular."""
+        out = np.ones(a.shape[0])
+        for blk in self.blocks:
+            m = a[:, blk.rows[:, None], blk.cols[None, :]]
+            out *= np.sign(small_det(m))
+        return out
+
     def solve(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The minimum-norm x with ``a x = b`` for (N, r, c) matrices and (N, r, k) or (N, r)
         right-hand sides, block by block.
@@ -230,6 +245,22 @@ class BlockSolver:
                 sol = mt @ small_solve(m @ mt, rhs)
             x[:, cols.reshape(-1)] = sol.reshape(n, -1, k)
         return x[..., 0] if vector else x
+
+
+def small_det(m: np.ndarray) -> np.ndarray:
+    """Determinants of stacked (K, r, r) matrices: closed forms for r <= 3."""
+    r = m.shape[-1]
+    if r == 1:
+        return m[:, 0, 0].copy()
+    if r == 2:
+        return m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+    if r == 3:
+        return (
+            m[:, 0, 0] * (m[:, 1, 1] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 1])
+            - m[:, 0, 1] * (m[:, 1, 0] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 0])
+            + m[:, 0, 2] * (m[:, 1, 0] * m[:, 2, 1] - m[:, 1, 1] * m[:, 2, 0])
+        )
+    return np.linalg.det(m)
 
 
 def small_solve(m: np.ndarray, b: np.ndarray) -> np.ndarray:

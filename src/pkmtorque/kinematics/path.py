@@ -4,17 +4,23 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
 
 - sequential: continuation from sample to sample (:mod:`.continuation`), Pinocchio at every
   step; works for every mechanism;
-- batched (long paths of mechanisms :class:`~.batch.BatchKinematics` supports):
+- batched (paths of at least ``BATCH_MIN_SAMPLES`` samples of mechanisms
+  :class:`~.batch.BatchKinematics` supports), level by level:
 
-  1. a coarse subset of the path (about one sample in ``stride``) is solved sequentially (which
+  1. ``FIRST_LEVEL`` samples spread evenly along the path are solved sequentially (which
      guards against branch jumps);
-  2. every other sample starts from a cubic Hermite interpolation between the coarse
-     solutions, with the continuation tangents ``dq/dk = A^+ [0; dx/dk]``;
-  3. Newton corrections run on all samples at once; each sample must converge, keep the
-     coarse solution's working mode (sign of the kinematic determinant) and need only a small
-     correction; otherwise the whole path falls back to the sequential route;
+  2. each next level holds ``REFINE`` times as many samples (the last level all of them); each
+     new sample starts from a cubic Hermite interpolation between its solved neighbours, with
+     the continuation tangents ``dq/dk = A^+ [0; dx/dk]``, and Newton corrections run on all
+     of them at once, solved block by block (:mod:`.blocks`);
+  3. every sample must converge, keep the first sample's working mode (the sign of the
+     kinematic determinant) and need only a correction small beside its distance to its
+     neighbours; otherwise the whole path takes the sequential route;
   4. the results are cross-checked against Pinocchio at a handful of samples (loop residual,
      pose and both Jacobians to 1e-9): a disagreement also means the sequential route.
+
+  The sequential work is thus a fixed handful of samples whatever the path's length, and
+  short paths cost no more per sample than long ones.
 """
 
 from __future__ import annotations
@@ -28,18 +34,19 @@ from ..actuation import Actuation
 from ..errors import KinematicsError
 from . import continuation
 from .continuation import check_targets, start_configuration
-from .newton import min_norm_step
 from .system import KinematicSystem
 
 if TYPE_CHECKING:  # annotations only: no import at run time
     from ..mechanism import Mechanism
 
-__all__ = ["PathResult", "ik_path", "track", "BATCH_MIN_SAMPLES", "BATCH_STRIDE"]
+__all__ = ["PathResult", "ik_path", "track", "levels", "BATCH_MIN_SAMPLES", "FIRST_LEVEL", "REFINE"]
 
-#: the batched route runs on paths of at least this many samples
-BATCH_MIN_SAMPLES = 100
-#: about one sample in this many is solved sequentially on the batched route
-BATCH_STRIDE = 100
+#: the batched route runs on paths of at least this many samples (by default)
+BATCH_MIN_SAMPLES = 30
+#: the batched route solves this many samples (evenly spread) one by one, by continuation
+FIRST_LEVEL = 9
+#: and then this many times as many per level, all at once, until every sample is solved
+REFINE = 16
 
 
 @dataclass
@@ -97,14 +104,21 @@ def sequential(mech: Mechanism, targets: np.ndarray, q0, collect: bool, keep_a: 
     return out, jc, je, amats
 
 
-def ik_path(mech: Mechanism, poses: Any, q0: np.ndarray | None = None) -> np.ndarray:
-    """(N, nq) configurations along (N, m) poses, each warm-started from the previous one.
+def ik_path(
+    mech: Mechanism, poses: Any, q0: np.ndarray | None = None, *, batched: bool | None = None
+) -> np.ndarray:
+    """(N, nq) configurations along (N, m) poses, on the route of :func:`track`.
 
     The working and assembly mode of ``q0`` (default: the seed) is kept; a jump to another
     raises :class:`BranchJumpError` naming the sample, and a sample beyond a joint's URDF
     limits a :class:`KinematicsError` naming the joint.
+
+    Args:
+        batched: force (True) or forbid (False) the batched route; default: automatic.
     """
-    qs = sequential(mech, _targets(mech, poses), q0, collect=False)[0]
+    targets = _targets(mech, poses)
+    solved = _batched(mech, targets, q0) if _use_batched(targets, batched) else None
+    qs = solved[0] if solved is not None else sequential(mech, targets, q0, collect=False)[0]
     mech.check_joint_limits(qs)
     return qs
 
@@ -114,9 +128,9 @@ def track(
 ) -> PathResult:
     """Path IK and the actuation matrix at every sample.
 
-    Long paths of supported mechanisms go through the batched route (see the module
-    docstring); everything else, and any path where the batched route's checks fail, through
-    sequential continuation. Both solve to the same tolerance (loop and task residuals below
+    Paths of supported mechanisms go through the batched route (see the module docstring);
+    everything else, and any path where the batched route's checks fail, through sequential
+    continuation. Both solve to the same tolerance (loop and task residuals below
     ``mech.tol`` = 1e-10), so their q agree to about 1e-9 and their j to about 1e-8 relative
     (each is within the tolerance of the exact solution).
 
@@ -127,46 +141,146 @@ def track(
         batched: force (True) or forbid (False) the batched route; default: automatic.
     """
     targets = _targets(mech, poses)
-    use = batched if batched is not None else len(targets) >= BATCH_MIN_SAMPLES
-    # (the batched route interpolates between coarse samples: it needs a few)
-    result = _track_batched(mech, targets, q0) if use and len(targets) >= 3 else None
-    if result is None:
+    solved = _batched(mech, targets, q0) if _use_batched(targets, batched) else None
+    if solved is None:
         q, jc, je, _ = sequential(mech, targets, q0, collect=True)
-        result = PathResult(q, targets, mech.actuation_from_jacobians(jc, je))
+    else:
+        q, jc, je = solved
+    result = PathResult(q, targets, mech.actuation_from_jacobians(jc, je))
     mech.check_joint_limits(result.q)
     return result
 
 
-def _hermite_guess(mech, bk, targets, coarse, q_c, a_c, wraps) -> np.ndarray:
-    """Cubic Hermite interpolation between the coarse solutions, in the tangent space of the
-    left one, with the continuation tangents dq/dk = A^+ [0; dx/dk]."""
+def _use_batched(targets: np.ndarray, batched: bool | None) -> bool:
+    # the batched route interpolates between solved samples: it needs a few more samples than
+    # the first level solves one by one
+    if batched is None:
+        return len(targets) >= BATCH_MIN_SAMPLES
+    return batched and len(targets) > FIRST_LEVEL
+
+
+def levels(n: int) -> list[np.ndarray]:
+    """The sample sets solved in turn: :data:`FIRST_LEVEL` samples by continuation, then
+    :data:`REFINE` times as many per level, the last level every sample."""
+    out = [np.unique(np.round(np.linspace(0, n - 1, min(n, FIRST_LEVEL))).astype(int))]
+    while out[-1].size < n:
+        k = (out[-1].size - 1) * REFINE + 1
+        nxt = np.arange(n) if k >= n else np.round(np.linspace(0, n - 1, k)).astype(int)
+        out.append(np.union1d(out[-1], nxt))
+    return out
+
+
+class _Solved:
+    """The samples solved so far: their q, IK system matrix A, J_c and J_e (index order)."""
+
+    def __init__(self, idx, q, a, jc, je):
+        self.idx, self.q, self.a, self.jc, self.je = idx, q, a, jc, je
+
+    def merge(self, idx, q, a, jc, je) -> None:
+        order = np.argsort(np.r_[self.idx, idx], kind="stable")
+        self.idx = np.r_[self.idx, idx][order]
+        self.q = np.concatenate([self.q, q])[order]
+        self.a = np.concatenate([self.a, a])[order]
+        self.jc = np.concatenate([self.jc, jc])[order]
+        self.je = np.concatenate([self.je, je])[order]
+
+
+def _batched(mech: Mechanism, targets: np.ndarray, q0):
+    """The batched route: (q, J_c, J_e) at every sample, or ``None`` where it does not apply or
+    its checks fail (the caller then takes the sequential route, which says where and why)."""
+    bk = mech.batch
+    if not bk.supported:
+        return None
     n = len(targets)
+    plan = levels(n)
+    first = plan[0]
+    try:
+        q_c, jc_c, je_c, a_c = sequential(mech, targets[first], q0, collect=True, keep_a=True)
+    except KinematicsError:
+        return None
+    done = _Solved(first, q_c, np.array(a_c), jc_c, je_c)
+    sys0 = KinematicSystem(mech, "ik", target=targets[0])
+    _, a0 = sys0(q_c[0])
+    sys0.signature(a0)  # (picks the square rows where there are)
+    mode = _modes(mech, sys0, a0[None])  # the working mode (None with idle motions)
     unwrapped = targets.copy()
+    wraps = mech.task_map.wraps
     if wraps.any():
         unwrapped[:, wraps] = np.unwrap(targets[:, wraps], axis=0)
-    dx = np.gradient(unwrapped, axis=0)
-    tangents = np.empty((len(coarse), mech.nv))
-    for i, k in enumerate(coarse):
-        tangents[i] = -min_norm_step(a_c[i], np.concatenate([np.zeros(mech.nc), dx[k]]))
-    seg = np.searchsorted(coarse, np.arange(n), side="right") - 1
-    seg = np.clip(seg, 0, len(coarse) - 2) if len(coarse) > 1 else np.zeros(n, int)
-    nxt = np.minimum(seg + 1, len(coarse) - 1)
-    k0, k1 = coarse[seg], coarse[nxt]
-    h = np.maximum(k1 - k0, 1)[:, None]
-    s = ((np.arange(n) - k0) / h[:, 0])[:, None]
-    d = bk.difference(q_c[seg], q_c[nxt])
+    dx = np.gradient(unwrapped, axis=0)  # d pose / d sample index
+    for level in plan[1:]:
+        new = np.setdiff1d(level, done.idx)
+        out = _solve_level(mech, bk, targets, dx, done, new, mode, sys0)
+        if out is None:
+            return None
+        done.merge(new, *out)
+    if not mech.cross_check(done.q, done.jc, done.je, targets):
+        return None
+    return done.q, done.jc, done.je
+
+
+def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sys0):
+    """Newton on the samples ``new`` from cubic Hermite guesses between their solved
+    neighbours, all at once; ``None`` where a sample fails to converge, changes mode or needs
+    a correction that is not small beside its distance to its neighbours."""
+    left = np.searchsorted(done.idx, new) - 1
+    right = left + 1
+    # continuation tangents dq/dk = A^+ [0; dx/dk] at the solved samples
+    f_t = np.concatenate([np.zeros((done.idx.size, mech.nc)), dx[done.idx]], axis=1)
+    tangents = _newton_step(mech, done.a, f_t)
+    if tangents is None:
+        return None
+    k0, k1 = done.idx[left], done.idx[right]
+    h = (k1 - k0)[:, None].astype(float)
+    s = (new - k0)[:, None] / h
+    d = bk.difference(done.q[left], done.q[right])
     delta = (
-        (s**3 - 2 * s**2 + s) * h * tangents[seg]
+        (s**3 - 2 * s**2 + s) * h * tangents[left]
         + (-2 * s**3 + 3 * s**2) * d
-        + (s**3 - s**2) * h * tangents[nxt]
+        + (s**3 - s**2) * h * tangents[right]
     )
-    return bk.integrate(q_c[seg], delta)
+    guess = bk.integrate(done.q[left], delta)
+    qs, goal = guess, targets[new]
+    for _ in range(8):
+        ev = bk.evaluate(qs, goal)
+        err = np.abs(ev.f).max(axis=1)
+        if err.max() < mech.tol:
+            break
+        step = _newton_step(mech, ev.a, ev.f)
+        if step is None:
+            return None
+        step[err < mech.tol] = 0.0
+        qs = bk.integrate(qs, -step)
+    else:
+        return None
+    if mode is not None and np.any(_modes(mech, sys0, ev.a) != mode):
+        return None
+    corr = np.linalg.norm(bk.difference(guess, qs), axis=1)
+    near = np.minimum(
+        np.linalg.norm(bk.difference(done.q[left], qs), axis=1),
+        np.linalg.norm(bk.difference(done.q[right], qs), axis=1),
+    )
+    if np.any(corr > continuation.CORRECTION_RATIO * near + 1e-9):
+        return None
+    return qs, ev.a, ev.jc, ev.je
+
+
+def _modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
+    """The working mode of N samples: the sign of the square IK system's determinant (block by
+    block where the structure allows); ``None`` where the system is not square."""
+    rows = mech.system_rows
+    solver = mech.system_solver
+    if solver is not None and solver.square and rows.size == mech.nv:
+        return solver.det_signs(a[:, rows])
+    if not system.rows.size:
+        return None
+    return np.sign(np.linalg.det(a[:, system.rows]))
 
 
 def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | None:
-    """The minimum-norm Newton steps A^+ F for N samples: on the system's independent rows,
-    block by block where the mechanism's structure allows (``None`` where a block is
-    singular at some sample)."""
+    """The minimum-norm solutions A^+ F for N samples (Newton steps, tangents): on the
+    system's independent rows, block by block where the mechanism's structure allows
+    (``None`` where a block is singular at some sample)."""
     rows = mech.system_rows
     if not rows.size:
         return (np.linalg.pinv(a, rcond=1e-10) @ f[..., None])[..., 0]
@@ -177,45 +291,3 @@ def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | 
         return (at @ np.linalg.solve(a[:, rows] @ at, f[:, rows, None]))[..., 0]
     except np.linalg.LinAlgError:
         return None
-
-
-def _track_batched(mech: Mechanism, targets: np.ndarray, q0) -> PathResult | None:
-    """The batched route; ``None`` where it does not apply or its checks fail."""
-    bk = mech.batch
-    if not bk.supported:
-        return None
-    n = len(targets)
-    coarse = np.unique(np.r_[np.arange(0, n, BATCH_STRIDE), n - 1])
-    try:
-        q_c, _, _, a_c = sequential(mech, targets[coarse], q0, collect=False, keep_a=True)
-    except KinematicsError:
-        return None  # the sequential route says where, with the sample's own index
-    q_guess = _hermite_guess(mech, bk, targets, coarse, q_c, a_c, mech.task_map.wraps)
-    qs = q_guess
-    sys0 = KinematicSystem(mech, "ik", target=targets[0])
-    _, a0 = sys0(q_c[0])
-    sig0 = sys0.signature(a0)
-    square = sys0.rows  # the working mode's rows (empty with idle motions)
-    for _ in range(8):
-        ev = bk.evaluate(qs, targets)
-        err = np.abs(ev.f).max(axis=1)
-        if err.max() < mech.tol:
-            break
-        step = _newton_step(mech, ev.a, ev.f)
-        if step is None:
-            return None
-        dq = -step
-        dq[err < mech.tol] = 0.0
-        qs = bk.integrate(qs, dq)
-    else:
-        return None
-    # same working mode everywhere, small corrections, and Pinocchio agrees
-    if square.size and np.any(np.sign(np.linalg.det(ev.a[:, square])) != sig0):
-        return None
-    corr = np.linalg.norm(bk.difference(q_guess, qs), axis=1)
-    step = np.linalg.norm(np.gradient(qs, axis=0), axis=1) if n > 1 else np.zeros(n)
-    if np.any(corr > continuation.CORRECTION_RATIO * step + 1e-9):
-        return None
-    if not mech.cross_check(qs, ev.jc, ev.je, targets):
-        return None
-    return PathResult(qs, targets, mech.actuation_from_jacobians(ev.jc, ev.je))
