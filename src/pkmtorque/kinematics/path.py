@@ -25,14 +25,15 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..actuation import Actuation
-from ..errors import KinematicsError
-from . import continuation
+from ..actuation import Actuation, singularity_error
+from ..errors import KinematicsError, SingularityError
+from . import continuation, singular
 from .continuation import check_targets, start_configuration
 from .system import KinematicSystem
 
@@ -57,15 +58,49 @@ class PathResult:
         q: (N, nq) configurations.
         poses: (N, m) task poses.
         actuation: :class:`~pkmtorque.actuation.Actuation` for the N samples.
+        crossings: singularities between samples (:class:`~.singular.Crossing`), in path
+            order; a sample that lands on one is flagged in ``actuation.singular`` instead.
+        near_singular: indices of the samples whose ``sigma_min`` is below
+            :data:`~.singular.NEAR_FRACTION` of its largest value along the path.
     """
 
     q: np.ndarray
     poses: np.ndarray
     actuation: Actuation
+    crossings: tuple[singular.Crossing, ...] = ()
+    near_singular: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
 
     @property
     def j(self) -> np.ndarray:
         return self.actuation.j
+
+    def check_regular(self, name: str = "") -> None:
+        """Raise :class:`SingularityError` at the first singular sample or crossing.
+
+        Args:
+            name: the mechanism's name, for the message.
+        """
+        flags = np.asarray(self.actuation.singular)
+        bad = np.flatnonzero(flags != "")
+        first = int(bad[0]) if bad.size else None
+        cross = self.crossings[0] if self.crossings else None
+        if cross is not None and (first is None or cross.segment[0] < first):
+            raise SingularityError(
+                f"the path crosses {cross.describe()}: its torques are unbounded there",
+                cross.kind,
+                cross.sigma,
+                cross.segment[0],
+                location=name or None,
+            )
+        if first is not None:
+            act = self.actuation
+            raise singularity_error(
+                str(flags[first]),
+                float(np.asarray(act.sigma_min)[first]),
+                float(np.asarray(act.sigma_task)[first]),
+                first,
+                name,
+            )
 
 
 def _targets(mech: Mechanism, poses: Any) -> np.ndarray:
@@ -74,7 +109,14 @@ def _targets(mech: Mechanism, poses: Any) -> np.ndarray:
     return targets[None] if targets.ndim == 1 else targets
 
 
-def sequential(mech: Mechanism, targets: np.ndarray, q0, collect: bool, keep_a: bool = False):
+def sequential(
+    mech: Mechanism,
+    targets: np.ndarray,
+    q0,
+    collect: bool,
+    keep_a: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+):
     """Continuation along (N, m) targets.
 
     Returns:
@@ -101,6 +143,8 @@ def sequential(mech: Mechanism, targets: np.ndarray, q0, collect: bool, keep_a: 
             # the system was last evaluated at q: its loop Jacobian is current
             jc[k] = system.jc if system.jc is not None else mech.loop_jacobian(q)
             je[k] = mech.task_jacobian(q)
+        if progress is not None and (k % 50 == 49 or k == n - 1):
+            progress(k + 1, n)
     return out, jc, je, amats
 
 
@@ -124,7 +168,12 @@ def ik_path(
 
 
 def track(
-    mech: Mechanism, poses: Any, q0: np.ndarray | None = None, *, batched: bool | None = None
+    mech: Mechanism,
+    poses: Any,
+    q0: np.ndarray | None = None,
+    *,
+    batched: bool | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> PathResult:
     """Path IK and the actuation matrix at every sample.
 
@@ -139,14 +188,22 @@ def track(
         poses: (N, m) task poses.
         q0: start configuration (default: the seed); the first pose is reached from it.
         batched: force (True) or forbid (False) the batched route; default: automatic.
+        progress: called as ``progress(solved, total)`` while the path is solved.
     """
     targets = _targets(mech, poses)
-    solved = _batched(mech, targets, q0) if _use_batched(targets, batched) else None
+    solved = _batched(mech, targets, q0, progress) if _use_batched(targets, batched) else None
     if solved is None:
-        q, jc, je, _ = sequential(mech, targets, q0, collect=True)
+        q, jc, je, _ = sequential(mech, targets, q0, collect=True, progress=progress)
     else:
         q, jc, je = solved
-    result = PathResult(q, targets, mech.actuation_from_jacobians(jc, je))
+    act = mech.actuation_from_jacobians(jc, je)
+    result = PathResult(
+        q,
+        targets,
+        act,
+        tuple(singular.crossings(mech, targets, q, act)),
+        singular.near_singular(act),
+    )
     mech.check_joint_limits(result.q)
     return result
 
@@ -185,7 +242,7 @@ class _Solved:
         self.je = np.concatenate([self.je, je])[order]
 
 
-def _batched(mech: Mechanism, targets: np.ndarray, q0):
+def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
     """The batched route: (q, J_c, J_e) at every sample, or ``None`` where it does not apply or
     its checks fail (the caller then takes the sequential route, which says where and why)."""
     bk = mech.batch
@@ -214,6 +271,8 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0):
         if out is None:
             return None
         done.merge(new, *out)
+        if progress is not None:
+            progress(done.idx.size, n)
     if not mech.cross_check(done.q, done.jc, done.je, targets):
         return None
     return done.q, done.jc, done.je

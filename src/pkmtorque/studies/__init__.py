@@ -48,7 +48,6 @@ from .path_study import (
     effort_unit,
     run_path,
 )
-from .path_study import MIN_CHUNK as MIN_CHUNK
 from .spec import PATH_KEYS as PATH_KEYS
 from .spec import STUDY_KEYS, StudySpec, study_spec
 

@@ -18,14 +18,12 @@ import numpy as np
 
 from .. import distribution
 from .. import paths as _paths
-from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound, ShapeError, SingularityError
 from ..kinematics import track
 
 __all__ = [
     "DEFAULT_METHODS",
     "METHOD_LABELS",
-    "MIN_CHUNK",
     "Progress",
     "PathStudy",
     "run_path",
@@ -37,9 +35,6 @@ __all__ = [
 DEFAULT_METHODS = ("nonredundant", "minnorm", "minmax")
 #: how the paper names the methods: a live view of the records' ``label``
 METHOD_LABELS: Mapping[str, str] = distribution.record_field("label")
-#: path IK runs in chunks of at least this many samples (progress between chunks; long chunks
-#: keep the batched kinematics route of :func:`pkmtorque.kinematics.track`)
-MIN_CHUNK = 100
 
 #: ``progress(label, done, total)``: called as a long run advances
 Progress = Callable[[str, int, int], None]
@@ -146,6 +141,8 @@ class PathStudy:
         info: JSON-ready description of the path (:func:`make_path`).
         abscissa: (N,) x axis for profiles; ``abscissa_label`` says what it is.
         unit: the SI unit of the efforts (``"N·m"``, ``"N"`` ...).
+        near_singular: samples whose sigma_min is below 2 % of its path maximum (see
+            :mod:`pkmtorque.kinematics.singular`): the torques there are close to unbounded.
     """
 
     name: str
@@ -172,6 +169,7 @@ class PathStudy:
     abscissa: np.ndarray | None = None
     abscissa_label: str = "sample"
     unit: str = "N·m"
+    near_singular: tuple[int, ...] = ()
 
     @property
     def samples(self) -> int:
@@ -244,6 +242,7 @@ class PathStudy:
             "unit": self.unit,
             "sigma_min": float(self.sigma_min.min()),
             "sigma_task": float(self.sigma_task.min()),
+            "near_singular": list(self.near_singular),
         }
         if self.lower is not None:
             out["feasible"] = {m: v for m, v in self.feasible.items()}
@@ -269,26 +268,11 @@ def _as_path(mech, path: Any) -> _paths.Path:
 
 
 def _track(mech, poses: np.ndarray, progress: Progress | None, label: str, q0=None):
-    """Path IK and j in chunks (progress between them); returns q, j, sigma_min,
-    sigma_task, flags."""
-    n = len(poses)
-    chunk = max(MIN_CHUNK, math.ceil(n / 20))
-    parts = []
-    q_last = q0
-    for a in range(0, n, chunk):
-        res = track(mech, poses[a : a + chunk], q_last)
-        parts.append(res)
-        q_last = res.q[-1]
-        if progress is not None:
-            progress(label, min(a + chunk, n), n)
-    act = [p.actuation for p in parts]
-    return (
-        np.concatenate([p.q for p in parts]),
-        np.concatenate([a.j for a in act]),
-        np.concatenate([np.atleast_1d(a.sigma_min) for a in act]),
-        np.concatenate([np.atleast_1d(a.sigma_task) for a in act]),
-        np.concatenate([np.atleast_1d(a.singular) for a in act]),
-    )
+    """Path IK and j (progress as it goes); raises at a singular sample or crossing."""
+    report = None if progress is None else (lambda done, total: progress(label, done, total))
+    res = track(mech, poses, q0, progress=report)
+    res.check_regular(mech.name)
+    return res
 
 
 def run_path(
@@ -344,11 +328,9 @@ def run_path(
         else {"kind": p.kind, "samples": len(p), "description": p.describe()}
     )
     pre = f"{label}: " if label else ""
-    q, j, smin, stask, flags = _track(mech, p.poses, progress, f"{pre}path IK", q0)
-    bad = np.flatnonzero(flags != "")
-    if bad.size:
-        k = int(bad[0])
-        raise singularity_error(str(flags[k]), float(smin[k]), float(stask[k]), k)
+    res = _track(mech, p.poses, progress, f"{pre}path IK", q0)
+    q, j = res.q, res.j
+    smin, stask = res.actuation.sigma_min, res.actuation.sigma_task
 
     lo, hi = mech.bounds()
     bounded = bool(np.isfinite(lo).any() or np.isfinite(hi).any())
@@ -371,6 +353,7 @@ def run_path(
         abscissa=x,
         abscissa_label=xlabel,
         unit=effort_unit(mech)[0],
+        near_singular=tuple(int(k) for k in res.near_singular),
     )
     for k, method in enumerate(methods):
         try:
