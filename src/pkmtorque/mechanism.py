@@ -656,6 +656,7 @@ def load(
     *,
     end_effector: str | None = None,
     task: list[str] | tuple[str, ...] | str | None = None,
+    args: dict[str, Any] | None = None,
 ) -> Mechanism:
     """Load a mechanism: a pkmtorque YAML, a Gepetto ``robot.yaml``, an MJCF file, or the name
     of a bundled mechanism (``2rrr``, ``3rrr``, ...).
@@ -664,9 +665,11 @@ def load(
         path: the file (or bundled name).
         end_effector: end-effector frame, where the file names none (or to override it).
         task: task coordinates for that end-effector.
+        args: xacro arguments (name -> value) over the file's ``args:``, for a YAML whose
+            ``urdf:`` is a xacro file (:mod:`pkmtorque.spec.xacro`); the seed stays the file's.
 
     Raises:
         MechanismFileError, NameNotFound, AssemblyError: with one-line messages.
     """
-    spec = read_any(resolve_path(path))
+    spec = read_any(resolve_path(path), args)
     return Mechanism.from_spec(spec, end_effector=end_effector, task=task)

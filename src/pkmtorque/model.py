@@ -32,9 +32,9 @@ __all__ = [
 ]
 
 
-def _check_xml(path: Path) -> ET.Element:
+def _check_xml(path: Path, xml: str | None = None) -> ET.Element:
     try:
-        root = ET.parse(path).getroot()
+        root = ET.parse(path).getroot() if xml is None else ET.fromstring(xml)
     except ET.ParseError as exc:
         line = exc.position[0] if getattr(exc, "position", None) else None
         problem = expat.ErrorString(exc.code)  # the parser's words, without its position
@@ -44,16 +44,22 @@ def _check_xml(path: Path) -> ET.Element:
     return root
 
 
-def build_tree(path: str | Path, fmt: str = "urdf") -> pin.Model:
+def build_tree(path: str | Path, fmt: str = "urdf", xml: str | None = None) -> pin.Model:
     """Parse a URDF (or MJCF) spanning tree into a ``pin.Model``.
+
+    Args:
+        path: the file.
+        fmt: ``"urdf"`` (or ``"mjcf"``).
+        xml: the URDF text, when it is not the file's own (an expanded xacro file: ``path``
+            then names it in messages).
 
     Raises:
         MechanismFileError: the file is missing or malformed (with the line when known).
     """
     path = Path(path)
-    if not path.exists():
+    if xml is None and not path.exists():
         raise MechanismFileError(path, "no such file")
-    root = _check_xml(path)
+    root = _check_xml(path, xml)
     if fmt == "urdf":
         if root.tag != "robot":
             raise MechanismFileError(
@@ -67,7 +73,7 @@ def build_tree(path: str | Path, fmt: str = "urdf") -> pin.Model:
                     "coupling as a loop, or make it an independent joint)",
                 )
         try:
-            return pin.buildModelFromUrdf(str(path))
+            return pin.buildModelFromUrdf(str(path)) if xml is None else pin.buildModelFromXML(xml)
         except (ValueError, RuntimeError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise MechanismFileError(path, f"invalid URDF: {first}") from None
@@ -183,6 +189,7 @@ def build_model(spec: MechanismSpec) -> tuple[pin.Model, list[LoopConstraint]]:
     if spec.model_format == "mjcf":
         model = build_mjcf_tree(spec.model_file)
     else:
-        model = build_tree(spec.model_file, spec.model_format)
+        xml = spec.xacro.xml if spec.xacro is not None else None
+        model = build_tree(spec.model_file, spec.model_format, xml)
     add_frames(model, spec.frames, spec)
     return model, make_loops(model, spec)

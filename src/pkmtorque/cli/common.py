@@ -3,19 +3,24 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, PkmError
 from ..fileio import write_atomic
 
 __all__ = [
     "add_mechanism_args",
+    "add_arg_option",
+    "xacro_args",
+    "arg_option",
     "load_mechanism",
     "parse_vector",
     "parse_pose",
@@ -45,6 +50,38 @@ def add_mechanism_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--task", metavar="COORDS", help="task coordinates for --end-effector, e.g. y,z or x,y,rz"
     )
+    add_arg_option(p)
+
+
+def add_arg_option(p: argparse.ArgumentParser) -> None:
+    """``--arg NAME=VALUE``: a xacro argument of the mechanism's model file (repeatable)."""
+    p.add_argument(
+        "--arg",
+        action="append",
+        dest="xacro_args",
+        metavar="NAME=VALUE",
+        help="a xacro argument of the model file (urdf: robot.urdf.xacro), over the "
+        "mechanism file's args:; repeatable",
+    )
+
+
+def xacro_args(args: argparse.Namespace) -> dict[str, str]:
+    """The ``--arg`` values as a mapping; errors name ``--arg``."""
+    from ..spec.xacro import parse_arg_items
+
+    with arg_option():
+        return parse_arg_items(getattr(args, "xacro_args", None))
+
+
+@contextlib.contextmanager
+def arg_option() -> Iterator[None]:
+    """Library errors about the ``args`` parameter restated as ``--arg`` errors."""
+    try:
+        yield
+    except PkmError as exc:
+        if exc.key == "args":
+            raise exc.restated(key="--arg") from None
+        raise
 
 
 def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
@@ -53,7 +90,9 @@ def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
     for option, value in (("--end-effector", args.end_effector), ("--task", args.task)):
         if value is not None and not str(value).strip():
             raise InputError(f"{option}: empty value")
-    mech = load(args.mech, end_effector=args.end_effector, task=args.task)
+    values = xacro_args(args)
+    with arg_option():
+        mech = load(args.mech, end_effector=args.end_effector, task=args.task, args=values)
     if need_ee and mech.end_effector is None:
         raise InputError(
             f"{args.mech}: the file names no end-effector: give --end-effector FRAME --task COORDS"
@@ -208,7 +247,9 @@ def mechanism_inputs(mech) -> list[Path]:
     spec = getattr(mech, "spec", None)
     if spec is None:
         return []
-    return [p for p in (spec.path, spec.model_file) if p is not None]
+    out = [p for p in (spec.path, spec.model_file) if p is not None]
+    xacro = getattr(spec, "xacro", None)
+    return out + (list(xacro.includes) if xacro is not None else [])
 
 
 def methods_help() -> str:

@@ -7,12 +7,14 @@ top-level checks and the spanning tree's file are here, each section's validator
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from ..errors import format_choices
 from . import sections
 from .schema import MechanismSpec
+from .xacro import spec_xacro
 from .yaml_io import line_map, read_yaml
 
 __all__ = ["TOP_KEYS", "MODEL_FORMATS", "parse_spec", "load_spec"]
@@ -30,17 +32,26 @@ TOP_KEYS = (
     "limits",
     "study",
     "description",
+    "args",
 )
 #: the keys that name the spanning tree's file, which is its format
 MODEL_FORMATS = ("urdf", "mjcf")
 
 
-def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
+def parse_spec(
+    data: Any,
+    path: str | Path | None = None,
+    args: Mapping[str, Any] | None = None,
+    packages: Mapping[str, str | Path] | None = None,
+) -> MechanismSpec:
     """Validate a mechanism mapping (as read from YAML) into a :class:`MechanismSpec`.
 
     Args:
         data: the mapping.
         path: the file it came from; relative model paths resolve against its folder.
+        args: xacro arguments over the file's ``args:`` (the model file must be a xacro
+            file, :mod:`.xacro`).
+        packages: package name -> folder for a xacro file's ``$(find PKG)``.
 
     Raises:
         MechanismFileError: naming the key, its line and what was expected.
@@ -60,6 +71,7 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
         model_format=fmt,
         description=str(data.get("description") or ""),
     )
+    spec.xacro = spec_xacro(spec, data.get("args"), args, packages)
     spec.frames = sections.parse_frames(spec, data.get("frames"))
     spec.loops = sections.parse_loops(spec, data.get("loops"))
     spec.actuated = sections.parse_actuated(spec, data.get("actuated"))
@@ -70,10 +82,10 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
     return spec
 
 
-def load_spec(path: str | Path) -> MechanismSpec:
-    """Read and validate a pkmtorque mechanism YAML file."""
+def load_spec(path: str | Path, args: Mapping[str, Any] | None = None) -> MechanismSpec:
+    """Read and validate a pkmtorque mechanism YAML file (``args``: xacro arguments)."""
     path = Path(path)
-    return parse_spec(read_yaml(path), path)
+    return parse_spec(read_yaml(path), path, args)
 
 
 def _check_top(probe: MechanismSpec, data: Any) -> None:

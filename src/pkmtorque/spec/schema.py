@@ -11,9 +11,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, MechanismFileError, PkmError, format_choices
+
+if TYPE_CHECKING:  # annotations only
+    from .xacro import XacroModel
 
 __all__ = [
     "TASK_COORDINATES",
@@ -94,6 +97,8 @@ class MechanismSpec:
         limits: actuator name -> (lower, upper) bound [N·m] or [N].
         study: optional default path and load for reports (validated by ``studies``).
         description: free text.
+        xacro: the expansion of a xacro model file (its URDF text and arguments), ``None``
+            when ``model_file`` is a plain URDF or MJCF (:mod:`.xacro`).
         lines: dotted key -> line number in the file, for messages.
         key_names: pkmtorque key -> the foreign file's own key, for messages.
     """
@@ -110,6 +115,7 @@ class MechanismSpec:
     description: str = ""
     path: Path | None = None
     model_format: str = "urdf"
+    xacro: XacroModel | None = None
     lines: dict[str, int] = field(default_factory=dict)
     key_names: dict[str, str] = field(default_factory=dict)
 

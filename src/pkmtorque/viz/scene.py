@@ -129,7 +129,9 @@ class Scene:
                 raise InputError(f"{urdf}: no such URDF file")
             model_file, fmt = Path(urdf), "urdf"
         if model_file is not None and fmt == "urdf" and Path(model_file).is_file():
-            self._visuals = urdf_visuals(model_file, package_dirs, strict=strict_meshes)
+            xacro = getattr(spec, "xacro", None) if urdf is None else None
+            xml = xacro.xml if xacro is not None else None
+            self._visuals = urdf_visuals(model_file, package_dirs, strict=strict_meshes, xml=xml)
         self._corners: list[tuple[int, np.ndarray, np.ndarray]] | None = None
         self._built = False
         self._size = 1.0

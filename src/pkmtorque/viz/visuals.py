@@ -12,6 +12,7 @@ agree by construction.
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import sys
@@ -149,7 +150,11 @@ def resolve_mesh(
 
 
 def urdf_visuals(
-    urdf_path: str | Path, package_dirs: Iterable[str | Path] = (), *, strict: bool = False
+    urdf_path: str | Path,
+    package_dirs: Iterable[str | Path] = (),
+    *,
+    strict: bool = False,
+    xml: str | None = None,
 ) -> dict[str, list[Visual]]:
     """The visual elements of a URDF, by link, mesh files resolved.
 
@@ -157,6 +162,8 @@ def urdf_visuals(
         urdf_path: the URDF file.
         package_dirs: folders for ``package://NAME/...`` (see :func:`resolve_mesh`).
         strict: raise on a missing mesh instead of warning and leaving it out.
+        xml: the URDF text when it is not the file's own (an expanded xacro file, whose
+            meshes resolve from ``urdf_path``'s folder).
 
     Returns:
         Link name -> its visuals (links without any are absent).
@@ -180,7 +187,7 @@ def urdf_visuals(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             urdf = yourdfpy.URDF.load(
-                str(urdf_path),
+                str(urdf_path) if xml is None else io.StringIO(xml),
                 build_scene_graph=False,
                 load_meshes=False,
                 load_collision_meshes=False,
