@@ -12,7 +12,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parent.parent / "src" / "pkmtorque"
 FACES = ("pkmtorque.cli", "pkmtorque.viz", "pkmtorque.plots", "pkmtorque.studies")
-FACES += ("pkmtorque.progress",)
+FACES += ("pkmtorque.progress", "pkmtorque.sweeps")  # sweeps run studies, on Dask
 
 
 def _modules() -> dict[str, Path]:

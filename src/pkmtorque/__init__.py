@@ -51,6 +51,7 @@ __all__ = [
     "BranchJumpError",
     "SingularityError",
     "InfeasibleError",
+    "sweep",
 ]
 
 
@@ -61,4 +62,8 @@ def __getattr__(name):
         from . import distribution
 
         return getattr(distribution, name)
+    if name == "sweep":  # design sweeps (pkmtorque.sweeps): Dask is imported only when run
+        from .sweeps import sweep
+
+        return sweep
     raise AttributeError(f"module 'pkmtorque' has no attribute {name!r}")
