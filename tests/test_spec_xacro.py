@@ -296,7 +296,12 @@ def test_viewer_draws_the_expanded_lengths():
 
 # ------------------------------------------------------------------ --arg on the command line
 def test_cli_arg_on_every_mechanism_command(capsys):
+    import json
+
     assert main(["info", "2rrr_param", "--arg", "l1=0.21", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["args"]["l1"] == "0.21"
+    assert main(["info", "2rrr_param", "--arg", "l1=0.21"]) == 0
+    assert "xacro args     l1 = 0.21, l2 = 0.2," in capsys.readouterr().out
     assert main(["jacobian", "2rrr_param", "--arg", "l1=0.21", "--arg", "l4=0.19"]) == 0
     out = capsys.readouterr().out
     assert "sigma_min" in out

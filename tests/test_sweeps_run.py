@@ -45,7 +45,7 @@ def client():
     """A local cluster of 2 worker processes, shared by the tests of this module."""
     with run_module._workers_ignore_sigint():
         cluster = distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50
+            n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=50
         )
     c = distributed.Client(cluster)
     yield c

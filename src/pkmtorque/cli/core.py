@@ -107,6 +107,9 @@ def _configuration(mech, pose_text):
 def cmd_info(args) -> int:
     mech = load_mechanism(args, need_ee=False)
     info = mech.describe()
+    xacro = getattr(mech.spec, "xacro", None)
+    if xacro is not None:  # a parametric mechanism: the xacro arguments it was built with
+        info["args"] = dict(xacro.args)
     if args.json:
         emit_json(info)
         return 0
@@ -131,6 +134,8 @@ def cmd_info(args) -> int:
         ["end-effector", info["end_effector"] or "none (give --end-effector FRAME --task ...)"],
         ["task", ", ".join(info["task"]) or "-"],
     ]
+    if "args" in info:
+        rows.insert(1, ["xacro args", ", ".join(f"{k} = {v}" for k, v in info["args"].items())])
     if info["limits"]:
         rows.append(
             ["limits", ", ".join(f"{a} [{lo:g}, {hi:g}]" for a, (lo, hi) in info["limits"].items())]

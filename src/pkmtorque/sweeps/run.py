@@ -116,7 +116,7 @@ def _client(client: Any, workers: int | None):
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # a free port: the scheduler serves HTTP anyway
             silence_logs=logging.ERROR,
         )
     try:
