@@ -114,6 +114,13 @@ def test_the_sweep_file_is_never_overwritten(spec_and_rows, capsys):
     copy.write_text("keep me")
     assert main(["sweep", str(spec), "--workers", "0", "--out", str(URDF / "2rrr_param.yaml")]) == 2
     assert main(["sweep", str(spec), "--workers", "0", "--out", str(spec)]) == 2
+    poses = spec.parent / "poses.csv"
+    poses.write_text("x,y,rz\n0.075,0.25,0\n0.08,0.25,0\n")
+    with_csv = write(spec.parent, "c.yaml", path={"csv": "poses.csv"})
+    capsys.readouterr()
+    assert main(["sweep", str(with_csv), "--workers", "0", "--out", str(poses)]) == 2
+    assert poses.read_text().startswith("x,y,rz")
+    assert "that is an input of this command" in capsys.readouterr().err
     assert spec.read_text() == before and copy.read_text() == "keep me"
 
 

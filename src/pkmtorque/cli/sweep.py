@@ -134,7 +134,7 @@ def _check_out(out: str | None) -> str | None:
 def _inputs(plan) -> list[Path]:
     spec = plan.spec
     files = [spec.source] if spec.source is not None else []
-    files.append(Path(plan.info["mechanism_file"]))
+    files += [Path(f) for f in plan.info["input_files"]]
     csv = (spec.path or {}).get("csv")
     return files + ([Path(csv)] if csv else [])
 

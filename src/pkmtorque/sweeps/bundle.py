@@ -27,7 +27,7 @@ if TYPE_CHECKING:  # annotations only
     from ..mechanism import Mechanism
     from ..spec import MechanismSpec
 
-__all__ = ["MechanismBundle"]
+__all__ = ["MechanismBundle", "source_files"]
 
 # digest -> the folder this process wrote the bundle into
 _FOLDERS: dict[str, Path] = {}
@@ -40,6 +40,16 @@ def _remove_folders() -> None:
 
 
 atexit.register(_remove_folders)
+
+
+def source_files(spec: MechanismSpec) -> list[Path]:
+    """The files a spec was read from (resolved): its own file, its model file, the URDFs of
+    its parts and what its xacro file includes."""
+    paths = [Path(p) for p in (spec.path, spec.model_file) if p is not None]
+    paths += [Path(p.file) for p in getattr(spec, "parts", ())]  # URDFs composed of parts
+    if spec.xacro is not None:
+        paths += list(spec.xacro.includes)
+    return list(dict.fromkeys(p.resolve() for p in paths))
 
 
 @dataclass(frozen=True)
@@ -74,11 +84,7 @@ class MechanismBundle:
                 key="mechanism",
             )
         xacro = spec.xacro
-        paths = [Path(spec.path), Path(spec.model_file)]
-        paths += [Path(p.file) for p in getattr(spec, "parts", ())]  # URDFs composed of parts
-        if xacro is not None:
-            paths += list(xacro.includes)
-        paths = list(dict.fromkeys(p.resolve() for p in paths))
+        paths = source_files(spec)
         pkgs = {} if xacro is None else {k: Path(v).resolve() for k, v in xacro.packages.items()}
         root = Path(os.path.commonpath([*(p.parent for p in paths), *pkgs.values()]))
         files = []

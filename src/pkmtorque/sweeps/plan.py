@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, NameNotFound, PkmError
-from .bundle import MechanismBundle
+from .bundle import MechanismBundle, source_files
 from .designs import DesignSet, full_factorial, latin_hypercube
 from .evaluate import DesignStudy, design_tools, evaluate
 from .spec import SweepSpec, parse_sweep_spec, read_sweep_spec
@@ -227,6 +227,7 @@ def plan_sweep(
         "unit": effort_unit(mech)[0],
         "design_set_description": designs.describe(),
         "mechanism_file": str(mech.spec.path),
+        "input_files": [str(p) for p in source_files(mech.spec)],
         "args": dict(study.args),
         "nominal": nominal,
         "design_set": designs.to_dict(),
