@@ -99,9 +99,11 @@ def test_arg_fixes_an_argument_of_every_design(tmp_path, capsys):
         (["--arg", "q"], "--arg: expected NAME=VALUE"),
     ],
 )
-def test_bad_options_exit_2_before_any_work(spec_and_rows, tmp_path, extra, fragment, capsys):
+def test_bad_options_exit_2_before_any_work(
+    spec_and_rows, tmp_path, monkeypatch, extra, fragment, capsys
+):
     spec, _ = spec_and_rows
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     assert main(["sweep", str(spec), *extra]) == 2
     err = capsys.readouterr().err
     assert fragment in err and err.count("\n") == 1
