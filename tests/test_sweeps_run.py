@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import shutil
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -187,6 +188,13 @@ def test_workers_read_no_file_of_the_user(tmp_path, client):
         (tmp_path / f).unlink()
     got = sweep(plan, client)
     assert got.rows == want.rows and not got.failed
+    # on a worker, the copy lives in the worker's own scratch space (Dask removes it)
+    folder, scratch = client.submit(_where_on_worker, plan.bundle, pure=False).result()
+    assert Path(folder).parent == Path(scratch) and Path(folder).is_relative_to(scratch)
+
+
+def _where_on_worker(bundle):
+    return str(bundle.folder()), distributed.get_worker().local_directory
 
 
 # ------------------------------------------------------------------ interrupted, progress

@@ -4,7 +4,8 @@ The workers of a sweep may run on other machines: they get a :class:`MechanismBu
 text of every file the mechanism was read from (its YAML, its URDF or xacro file and the
 files that one includes; meshes are not needed to build the model), laid out as on the
 user's disk relative to their common folder. A worker writes them once into a temporary
-folder of its own (:meth:`MechanismBundle.folder`, removed when the process exits) and reads
+folder of its own (:meth:`MechanismBundle.folder`: in a Dask worker's scratch space, else
+the system's temporary folder; removed when the process exits) and reads
 the mechanism from there with each design's xacro arguments (:meth:`MechanismBundle.load`).
 """
 
@@ -14,6 +15,7 @@ import atexit
 import hashlib
 import os
 import shutil
+import sys
 import tempfile
 import threading
 from collections.abc import Mapping
@@ -111,11 +113,16 @@ class MechanismBundle:
         with _FOLDERS_LOCK:
             if self.digest in _FOLDERS and _FOLDERS[self.digest].is_dir():
                 return _FOLDERS[self.digest]
-            folder = Path(tempfile.mkdtemp(prefix="pkmtorque-sweep-"))
-            for rel, text in self.files:
-                target = folder / _safe(rel)
-                target.parent.mkdir(parents=True, exist_ok=True)
-                target.write_text(text, encoding="utf-8")
+            files = [(_safe(rel), text) for rel, text in self.files]  # checked first
+            folder = Path(tempfile.mkdtemp(prefix="pkmtorque-sweep-", dir=_scratch()))
+            try:
+                for rel, text in files:
+                    target = folder / rel
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    target.write_text(text, encoding="utf-8")
+            except BaseException:
+                shutil.rmtree(folder, ignore_errors=True)
+                raise
             _FOLDERS[self.digest] = folder
             return folder
 
@@ -133,6 +140,18 @@ class MechanismBundle:
         packages = {k: folder / _safe(v) for k, v in self.packages}
         spec = read_any(folder / _safe(self.entry), dict(args or {}), packages)
         return Mechanism.from_spec(spec)
+
+
+def _scratch() -> str | None:
+    """A Dask worker's own scratch folder when this runs on one (Dask removes it with the
+    worker, or purges it when a worker was killed), else ``None`` (the system's)."""
+    distributed = sys.modules.get("distributed")  # imported already on a worker
+    if distributed is None:
+        return None
+    try:
+        return distributed.get_worker().local_directory
+    except (ValueError, AttributeError):  # not on a worker
+        return None
 
 
 def _safe(rel: str) -> Path:
