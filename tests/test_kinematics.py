@@ -105,7 +105,8 @@ def test_mode_flip_is_reported_as_a_branch_jump(rrr2, monkeypatch):
         state["calls"] += 1
         sig = real_sig(self, a)
         # odd calls: before the step; even calls: after it
-        return -sig if state["index"] == 3 and state["calls"] % 2 == 0 else sig
+        flip = state["index"] == 3 and state["calls"] % 2 == 0
+        return tuple(-s for s in sig) if flip else sig
 
     def tracking(system, q, x_from, x_to, index, depth=0):
         state["index"] = index
@@ -162,3 +163,22 @@ def test_track_of_one_pose_on_either_route(rrr2):
     for batched in (True, False):
         res = pk.track(rrr2, p, batched=batched)
         assert res.q.shape == (1, rrr2.nq) and res.j.shape == (1, 3, 4)
+
+
+def test_ik_never_lands_in_another_working_mode_across_the_workspace():
+    """Far targets from the seed: a double elbow flip (both legs) keeps the sign of the whole
+    system's determinant; the per-leg block signs tell it apart, so IK reaches the target in
+    the seed's working mode or says it cannot (it used to land in another mode at about one
+    reachable target in six of this sample)."""
+    mech = _rrr2()
+    rng = np.random.default_rng(0)
+    reached = 0
+    for _ in range(120):
+        target = [rng.uniform(-0.35, 0.45), rng.uniform(-0.35, 0.45), 0.0]
+        try:
+            q = mech.ik(target)
+        except pk.KinematicsError:
+            continue
+        reached += 1
+        assert _mode(mech, q) == _mode(mech, mech.q0)
+    assert reached > 60

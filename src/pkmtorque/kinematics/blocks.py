@@ -198,13 +198,13 @@ class BlockSolver:
         return self.usable and all(blk.square for blk in self.blocks)
 
     def det_signs(self, a: np.ndarray) -> np.ndarray:
-        """Per sample, the sign of det(a) up to one constant sign (the permutation to block
-        form, the same for every sample): the product of its diagonal blocks' signs. For a
+        """Per sample, the signs of the determinants of the diagonal blocks, (N, blocks): a
+        working mode finer than the sign of det(a) (their product, up to the constant sign of
+        the permutation to block form), which two flips in two legs leave unchanged. For a
         square structure only; 0 where a block is singular."""
-        out = np.ones(a.shape[0])
-        for blk in self.blocks:
-            m = a[:, blk.rows[:, None], blk.cols[None, :]]
-            out *= np.sign(small_det(m))
+        out = np.empty((a.shape[0], len(self.blocks)))
+        for k, blk in enumerate(self.blocks):
+            out[:, k] = np.sign(small_det(a[:, blk.rows[:, None], blk.cols[None, :]]))
         return out
 
     def solve(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:

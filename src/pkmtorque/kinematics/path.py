@@ -325,15 +325,14 @@ def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sy
 
 
 def _modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
-    """The working mode of N samples: the sign of the square IK system's determinant (block by
-    block where the structure allows); ``None`` where the system is not square."""
-    rows = mech.system_rows
-    solver = mech.system_solver
+    """The working modes of N samples, (N, k) signs as :meth:`KinematicSystem.signature`
+    gives them one by one; ``None`` where the system is not square."""
+    rows, solver = mech.system_rows, mech.system_solver
     if solver is not None and solver.square and rows.size == mech.nv:
         return solver.det_signs(a[:, rows])
     if not system.rows.size:
         return None
-    return np.sign(np.linalg.det(a[:, system.rows]))
+    return np.sign(np.linalg.det(a[:, system.rows]))[:, None]
 
 
 def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | None:

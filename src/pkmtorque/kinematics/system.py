@@ -112,19 +112,29 @@ class KinematicSystem:
             return self.mech.task_map.wraps
         return self._fk_wrap
 
-    def signature(self, a: np.ndarray) -> int:
-        """The working (IK) or assembly (FK) mode: the sign of det of the square system.
+    def signature(self, a: np.ndarray) -> tuple[int, ...]:
+        """The working (IK) or assembly (FK) mode: signs of determinants of the square system.
 
-        The rows are the independent ones of the first evaluation (a planar mechanism's
-        point loops give identically zero rows); the sign flips exactly where the path
-        crosses a singularity of this system, that is, changes mode. 0 where the system is
-        not square (idle motions): no check then.
+        For IK on a mechanism whose system splits into blocks (one per leg, see
+        :mod:`.blocks`), the sign of each diagonal block's determinant: a leg's elbow flip
+        changes its block's sign, and two flips in two legs, which leave the sign of the whole
+        determinant unchanged, change two signs. Otherwise the sign of the whole determinant,
+        on the independent rows of the first evaluation (a planar mechanism's point loops
+        give identically zero rows). A sign flips exactly where the path crosses a
+        singularity of its block, that is, changes mode. Empty where the system is not square
+        (idle motions): no check then.
         """
+        m = self.mech
+        solver = m.system_solver if self.kind == "ik" else None
+        if solver is not None and solver.square and m.system_rows.size == m.nv:
+            if self._rows is None:
+                self._rows = m.system_rows
+            return tuple(int(x) for x in solver.det_signs(a[None, self._rows])[0])
         if self._rows is None:
             self._rows = square_rows(a)
         if self._rows.size == 0:
-            return 0
-        return int(np.sign(np.linalg.det(a[self._rows])))
+            return ()
+        return (int(np.sign(np.linalg.det(a[self._rows]))),)
 
     def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         m = self.mech
