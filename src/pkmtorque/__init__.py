@@ -40,6 +40,10 @@ __all__ = [
     "PathResult",
     "distribute",
     "Distribution",
+    "capability",
+    "Capability",
+    "workspace",
+    "WorkspaceMap",
     "PkmError",
     "InputError",
     "MechanismFileError",
@@ -61,4 +65,8 @@ def __getattr__(name):
         from . import distribution
 
         return getattr(distribution, name)
+    if name in ("capability", "Capability", "workspace", "WorkspaceMap"):
+        from . import design
+
+        return getattr(design, name)
     raise AttributeError(f"module 'pkmtorque' has no attribute {name!r}")

@@ -558,6 +558,29 @@ class Mechanism:
         """
         return self._solver(jc, je, route)
 
+    def actuation_solver(self, actuator_dofs: Any) -> ActuationSolver:
+        """The j solver of this mechanism's structure for other actuated velocity indices.
+
+        The kinematics does not depend on which joints carry motors: layout studies solve a
+        path once and get each layout's j from the same Jacobians (with
+        ``actuator_dofs = range(nv)``, the columns of every joint at once).
+
+        Args:
+            actuator_dofs: indices into the velocity vector v, in the order of j's columns.
+        """
+        dofs = np.asarray(actuator_dofs, dtype=int)
+        if dofs.ndim != 1 or np.any((dofs < 0) | (dofs >= self.nv)):
+            raise InputError(f"expected velocity indices in 0..{self.nv - 1}", key="actuator_dofs")
+        return ActuationSolver(
+            nv=self.nv,
+            nc=self.nc,
+            actuator_dofs=dofs,
+            constraint_rank=self.analysis.constraint_rank,
+            rows=self._solver.rows,
+            rank_tol=self.rank_tol,
+            singular_tol=self.singular_tol,
+        )
+
     def actuation_matrix(self, q: np.ndarray) -> np.ndarray:
         """The actuation matrix ``j`` (w = j @ tau): (dof, n_actuated), or (N, dof, n) for
         an (N, nq) batch.

@@ -17,7 +17,7 @@ from ..errors import InputError, MissingDependency, PkmError
 __all__ = ["main", "build_parser"]
 
 #: command-group modules, each with register(subparsers)
-GROUPS = ("core", "studies", "show", "spatial")
+GROUPS = ("core", "studies", "show", "spatial", "design")
 
 
 class _Parser(argparse.ArgumentParser):

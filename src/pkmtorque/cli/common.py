@@ -27,6 +27,7 @@ __all__ = [
     "guard_outputs",
     "mechanism_inputs",
     "methods_help",
+    "sizing_table",
 ]
 
 
@@ -225,4 +226,29 @@ def methods_help() -> str:
         text += f"; the limits are enforced by {listed(bounded)} only"
     if square:
         text += f"; {listed(square)} need a regular square sub-matrix of j"
+    return text
+
+
+def sizing_table(sz, unit: str, region: str = "path") -> str:
+    """The actuator sizing of a :class:`pkmtorque.design.Sizing`: per actuator, the peak and
+    RMS effort each method needs, and the smallest uniform rating."""
+    from ..distribution import METHODS
+
+    def label(m: str) -> str:
+        return METHODS[m].label if m in METHODS else m
+
+    methods = [m for m in sz.methods if m in sz.peak]
+    header = ["actuator"] + [f"{label(m)} {k} [{unit}]" for m in methods for k in ("peak", "rms")]
+    rows = [
+        [a] + [f"{v[m][i]:.4g}" for m in methods for v in (sz.peak, sz.rms)]
+        for i, a in enumerate(sz.actuated)
+    ]
+    text = "actuator sizing (peak and RMS effort over the samples):\n" + format_table(rows, header)
+    for m, why in sz.skipped.items():
+        text += f"\n{label(m)} left out: {why}"
+    if sz.uniform_rating is not None:
+        text += (
+            f"\nsmallest uniform rating holding the load all along the {region}: "
+            f"{sz.uniform_rating:.4g} {unit} (the min-max peak)"
+        )
     return text

@@ -32,10 +32,21 @@ from .common import (
     mechanism_inputs,
     methods_help,
     parse_vector,
+    sizing_table,
     write_atomic,
 )
 
-__all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
+__all__ = [
+    "register",
+    "FIGURES",
+    "profiles_csv",
+    "render_figures",
+    "write_figures",
+    "figure_paths",
+    "path_args",
+    "build_path",
+    "option_names",
+]
 
 #: the figures ``reproduce`` and ``report`` write, per case: name pattern -> what it is
 FIGURES = {
@@ -56,7 +67,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "every method, and print the peak |tau| of each.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--out-csv",
@@ -106,7 +117,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"path (no paper column), in SI units (N·m or N): {figs}, NAME the file's stem.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
     p.add_argument(
         "--outdir",
         default=DEFAULT_OUTDIR,
@@ -117,7 +128,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_report)
 
 
-def _path_args(p: argparse.ArgumentParser) -> None:
+def path_args(p: argparse.ArgumentParser) -> None:
     """The path options of trajectory and report, and the methods to run along the path."""
     p.add_argument(
         "--circle",
@@ -207,7 +218,7 @@ def _check_cells(text: str, what: str, sep: str = ",") -> None:
             raise InputError(f"{what} '{text}': value {k + 1} of {len(cells)} is empty")
 
 
-def _build_path(mech, args):
+def build_path(mech, args):
     from ..studies import make_path
 
     given = [f"--{k}" for k in ("circle", "waypoints", "csv") if getattr(args, k) is not None]
@@ -509,7 +520,7 @@ def cmd_trajectory(args) -> int:
                 f"pip install meshcat): {exc}"
             ) from None
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
+    path, info = build_path(mech, args)
     with make_progress(args.json) as bar:
         st = _run(mech, path, info, w, methods, bar)
     outputs: dict[str, str] = {}
@@ -618,7 +629,7 @@ def cmd_report(args) -> int:
     name = Path(str(args.mech)).stem
     _guard_figures(mechanism_inputs(mech) + [args.csv], outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
+    path, info = build_path(mech, args)
     with make_progress(args.json) as bar:
         st = _run(mech, path, info, w, methods, bar)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
@@ -630,8 +641,12 @@ def cmd_report(args) -> int:
     if not _infeasible(st):
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
         written = _write_rendered(outdir, figs)
+    from ..design.sizing import sizing_from_efforts
+
+    sizing = sizing_from_efforts(st.tau, st.actuated, st.max_abs.get("minmax"), skipped=st.skipped)
     out = st.to_dict()
     out.update(
+        sizing=sizing.to_dict(),
         rates=rates,
         rate_reference=ref,
         figures=written,
@@ -644,6 +659,8 @@ def cmd_report(args) -> int:
         print(f"{st.name}: {path.describe()}")
         print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
+        print()
+        print(sizing_table(sizing, unit, "path"))
         if written:
             print("figures: " + ", ".join(written.values()))
         for n in notes:
