@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -42,7 +42,14 @@ from ..kinematics.system import wrap_angles
 if TYPE_CHECKING:  # annotations only
     from ..mechanism import Mechanism
 
-__all__ = ["Traversal", "traverse", "MAX_HALVINGS", "START_TRIES", "NEWTON_ITERATIONS"]
+__all__ = [
+    "Traversal",
+    "traverse",
+    "MAX_HALVINGS",
+    "START_TRIES",
+    "START_STEP",
+    "NEWTON_ITERATIONS",
+]
 
 #: halvings of a grid step before a neighbour counts as not reaching a point (1/1024 step)
 MAX_HALVINGS = 10
@@ -50,6 +57,11 @@ MAX_HALVINGS = 10
 START_TRIES = 25
 #: Newton corrections per continuation step on the batched route
 NEWTON_ITERATIONS = 8
+#: the longest step from the seed to the first grid point along a coordinate the grid does
+#: not sweep: [m] for positions, [rad] for angles
+START_STEP = (0.002, 0.01)
+#: the most samples of the line from the seed to the first grid point
+MAX_START_SAMPLES = 2000
 
 
 @dataclass
@@ -89,22 +101,32 @@ def _within_limits(limits, qs: np.ndarray) -> np.ndarray:
     return ok
 
 
-def _start(mech: Mechanism, poses: np.ndarray) -> tuple[int | None, np.ndarray | None]:
-    """The grid point nearest the seed's pose (spans normalised) that ik reaches from it."""
+def _start(mech: Mechanism, poses: np.ndarray, spacing: np.ndarray) -> tuple[int | None, Any]:
+    """The grid point nearest the seed's pose (spans normalised) that continuation reaches
+    from the seed along the straight line, in steps no longer than the grid's (the
+    correction test of a continuation step is only meaningful for short steps)."""
     seed = mech.pose(mech.q0)
+    wraps = mech.task_map.wraps
     span = np.ptp(poses, axis=0)
-    d = wrap_angles(poses - seed, mech.task_map.wraps)
+    d = wrap_angles(poses - seed, wraps)
     dist = np.sum((d / np.where(span > 0, span, 1.0)) ** 2, axis=1)
+    step = np.where(spacing > 0, spacing, np.where(wraps, START_STEP[1], START_STEP[0]))
     for k in np.argsort(dist, kind="stable")[:START_TRIES]:
+        n = int(min(MAX_START_SAMPLES, max(2, np.ceil(np.max(np.abs(d[k]) / step)) + 1)))
+        line = seed + np.linspace(0.0, 1.0, n)[:, None] * d[k]
         try:
-            return int(k), mech.ik(poses[k])
+            return int(k), mech.ik_path(line)[-1]
         except KinematicsError:
             continue
     return None, None
 
 
 def traverse(
-    mech: Mechanism, poses: np.ndarray, neighbours: np.ndarray, batched: bool | None = None
+    mech: Mechanism,
+    poses: np.ndarray,
+    neighbours: np.ndarray,
+    batched: bool | None = None,
+    spacing: np.ndarray | None = None,
 ) -> Traversal:
     """Flood-fill a grid by continuation from the seed (see the module docstring).
 
@@ -113,8 +135,12 @@ def traverse(
         poses: (P, m) the grid's poses.
         neighbours: (P, 2k) the grid's neighbour table (:meth:`Grid.neighbours`).
         batched: force (True) or forbid (False) the batched route; default: where supported.
+        spacing: (m,) the grid step per task coordinate (0 where not swept), for the line
+            from the seed to the first point; default from the neighbour table.
     """
-    start, q_start = _start(mech, poses)
+    if spacing is None:
+        spacing = _spacing(poses, neighbours, mech.task_map.wraps)
+    start, q_start = _start(mech, poses, spacing)
     if start is None:
         p = len(poses)
         return Traversal(
@@ -132,6 +158,17 @@ def traverse(
         if out is not None:
             return out
     return _sequential(mech, poses, neighbours, start, q_start)
+
+
+def _spacing(poses: np.ndarray, nbrs: np.ndarray, wraps: np.ndarray) -> np.ndarray:
+    """The largest neighbour step per task coordinate (0 where none moves it)."""
+    out = np.zeros(poses.shape[1])
+    for d in range(nbrs.shape[1]):
+        ok = nbrs[:, d] >= 0
+        if ok.any():
+            step = np.abs(wrap_angles(poses[nbrs[ok, d]] - poses[ok], wraps)).max(axis=0)
+            out = np.maximum(out, step)
+    return out
 
 
 # ------------------------------------------------------------------------------ sequential
