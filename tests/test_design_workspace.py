@@ -11,12 +11,11 @@ import pytest
 import yaml
 
 import pkmtorque as pk
+from conftest import URDF
 from pkmtorque.design import capability, workspace
 from pkmtorque.design.workspace import _efforts
 from pkmtorque.errors import InputError, NameNotFound, ShapeError
 from pkmtorque.kinematics import KinematicSystem
-
-from conftest import URDF
 
 W = [-1.0, -1.0, 0.0]
 B = 0.15  # actuator bound [N·m]: infeasible in part of the workspace

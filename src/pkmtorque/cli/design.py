@@ -286,16 +286,23 @@ def cmd_capability(args) -> int:
             + (f", {len(cap.vertices)} vertices" if m <= 3 else "")
         )
         rows = []
-        if np.isfinite(r_f) or np.isnan(r_f) and any(c.startswith("f") for c in comps):
-            rows.append(["force radius [N]", r_f, _fmt(d_f, comps) if np.isfinite(r_f) else "-"])
+        if any(c.startswith("f") for c in comps):
+            rows.append(["force radius [N]", r_f, d_f])
         if any(c.startswith("m") for c in comps):
-            rows.append(["moment radius [N·m]", r_m, _fmt(d_m, comps) if np.isfinite(r_m) else "-"])
-        for d, s in zip(dirs, along):
-            rows.append([f"along {','.join(f'{v:g}' for v in d)}", s, "-"])
+            rows.append(["moment radius [N·m]", r_m, d_m])
+        rows = [[name, v, "(" + ", ".join(f"{x:.4g}" for x in d) + ")"] for name, v, d in rows]
+        rows += [[f"along {','.join(f'{v:g}' for v in d)}", s, "-"] for d, s in zip(dirs, along)]
+        # undefined where the load is not held: a dash, not nan
+        rows = [
+            [r[0], "-" if not np.isfinite(r[1]) else r[1], r[2] if np.isfinite(r[1]) else "-"]
+            for r in rows
+        ]
         if rows:
             print(
                 format_table(
-                    rows, ["margin about the load", "value", "weakest direction"], "{:.6g}"
+                    rows,
+                    ["margin about the load", "value", f"weakest direction ({', '.join(comps)})"],
+                    "{:.6g}",
                 )
             )
         if "plot" in out:
