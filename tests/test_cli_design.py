@@ -170,7 +170,7 @@ def test_workspace_text(capsys):
     code, out, _ = run(["workspace", "2rrr", *GRID, "--wrench", "-1,-1,0"], capsys)
     assert code == 0
     assert "reachable" in out and "of 104 points" in out
-    assert "peak |tau| [N·m]" in out
+    assert "peak |tau| where held [N·m]" in out
     assert "force radius: needs finite bounds" in out
 
 

@@ -73,6 +73,7 @@ def test_workspace_heat_maps(rrr):
     assert "peak |tau| (minmax) [N·m]" in bars and "force radius [N]" in bars
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "unreachable in the seed's working mode" in legend
+    assert (ws.regular & ~ws.feasible).any() and "the bounds cannot hold the load" in legend
     line = workspace(rrr, {"y": (0.0, 0.45, 10)}, hold={"x": 0.075, "rz": 0.0}, wrench=[0, -1, 0])
     fig = plots_design.figure_workspace(line)
     _png(fig)

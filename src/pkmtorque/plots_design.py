@@ -30,6 +30,7 @@ __all__ = ["figure_capability", "figure_workspace", "figure_layouts", "component
 
 _DPI = 120
 _UNREACHABLE = "#d9d9d9"
+_UNHELD = "#fcbba1"
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -204,19 +205,24 @@ def _quantities(ws: WorkspaceMap) -> list[tuple[str, np.ndarray, str, str]]:
         out.append(("max_abs", ws.max_abs, f"peak |tau| ({ws.method}) [{ws.unit}]", "viridis"))
     if np.isfinite(ws.force_radius).any():
         out.append(("force_radius", ws.force_radius, "force radius [N]", "magma"))
-    out.append(("sigma_min", ws.sigma_min, "sigma_min of j [mixed units]", "cividis"))
+    out.append(("sigma_min", ws.sigma_min, "sigma_min of j [mixed units], log scale", "cividis"))
     return out
 
 
 def figure_workspace(ws: WorkspaceMap, *, title: str = "") -> Figure:
     """Heat maps (2-D grid) or profiles (1-D grid) of a workspace map.
 
-    Unreachable points are drawn grey (hatched), singular ones marked ``x``, points where the
-    bounds cannot hold the load left blank in the peak-effort panel.
+    Unreachable points are drawn grey and hatched, reachable points where the bounds cannot
+    hold the load salmon (in the panels of the peak effort and the force radius), singular
+    ones marked ``x``; sigma_min on a logarithmic scale.
 
     Raises:
         InputError: a grid of more than 2 swept coordinates.
     """
+    from matplotlib.colors import LogNorm
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     g = ws.grid
     if len(g.names) > 2:
         raise InputError(
@@ -225,56 +231,75 @@ def figure_workspace(ws: WorkspaceMap, *, title: str = "") -> Figure:
     panels = _quantities(ws)
     fig = _figure(4.6 * len(panels) + 0.6, 4.4)
     axes = np.atleast_1d(fig.subplots(1, len(panels)))
-    from matplotlib.patches import Patch
-
-    unreach = Patch(
-        facecolor=_UNREACHABLE,
-        hatch="///",
-        edgecolor="#969696",
-        label="unreachable in the seed's working mode",
-    )
-    for ax, (_, vals, label, cmap) in zip(axes, panels):
+    unheld = ws.regular & ~ws.feasible if ws.wrench is not None else np.zeros(len(ws), bool)
+    handles = [
+        Patch(
+            facecolor=_UNREACHABLE,
+            hatch="///",
+            edgecolor="#969696",
+            label="unreachable in the seed's working mode",
+        )
+    ]
+    if unheld.any():
+        handles.append(Patch(facecolor=_UNHELD, label="the bounds cannot hold the load"))
+    if ws.singular.any():
+        handles.append(Line2D([], [], marker="x", ls="", color="red", label="singular j"))
+    for ax, (what, vals, label, cmap) in zip(axes, panels):
+        marks = [(~ws.reachable, _UNREACHABLE)]
+        if what != "sigma_min":
+            marks.append((unheld, _UNHELD))
         if len(g.names) == 1:
             x = g.axes[0]
             ax.plot(x, vals, color="#08519c", lw=1.5)
-            for k in np.flatnonzero(~ws.reachable):
-                ax.axvspan(x[k] - _half(x, k), x[k] + _half(x, k), color=_UNREACHABLE, lw=0)
+            for mask, colour in marks:
+                for k in np.flatnonzero(mask):
+                    ax.axvspan(x[k] - _half(x, k), x[k] + _half(x, k), color=colour, lw=0)
             ax.set_xlabel(_label(g.names[0]))
             ax.set_ylabel(label)
+            if what == "sigma_min" and np.nanmin(vals, initial=np.inf) > 0:
+                ax.set_yscale("log")
             ax.grid(True, alpha=0.3)
-        else:
-            x, y = g.axes
-            z = np.ma.masked_invalid(ws.reshape(vals).T)
-            ax.set_facecolor(_UNREACHABLE)
-            mesh = ax.pcolormesh(_edges(x), _edges(y), z, cmap=cmap, shading="flat")
-            un = ws.reshape(~ws.reachable).T.astype(float)
-            ax.contourf(
-                x, y, np.ma.masked_equal(un, 0), levels=[0.5, 1.5], colors="none", hatches=["///"]
+            continue
+        x, y = g.axes
+        ex, ey = _edges(x), _edges(y)
+        z = np.ma.masked_invalid(ws.reshape(vals).T)
+        norm = None
+        if what == "sigma_min" and z.count() and z.min() > 0:
+            norm = LogNorm(vmin=float(z.min()), vmax=float(z.max()))
+        ax.set_facecolor("white")
+        for mask, colour in marks:
+            m = np.ma.masked_equal(ws.reshape(mask).T.astype(float), 0)
+            ax.pcolormesh(ex, ey, m, cmap=_flat(colour), shading="flat", vmin=0, vmax=1)
+        mesh = ax.pcolormesh(ex, ey, z, cmap=cmap, norm=norm, shading="flat")
+        un = ws.reshape(~ws.reachable).T.astype(float)
+        ax.contourf(
+            x, y, np.ma.masked_equal(un, 0), levels=[0.5, 1.5], colors="none", hatches=["///"]
+        )
+        cb = fig.colorbar(mesh, ax=ax, shrink=0.85)
+        cb.set_label(label)
+        sing = np.flatnonzero(ws.singular)
+        if sing.size:
+            ax.plot(
+                ws.poses[sing, ws.task.index(g.names[0])],
+                ws.poses[sing, ws.task.index(g.names[1])],
+                "x",
+                color="red",
+                ms=4,
             )
-            cb = fig.colorbar(mesh, ax=ax, shrink=0.85)
-            cb.set_label(label)
-            sing = np.flatnonzero(ws.singular)
-            if sing.size:
-                ax.plot(
-                    ws.poses[sing, ws.task.index(g.names[0])],
-                    ws.poses[sing, ws.task.index(g.names[1])],
-                    "x",
-                    color="red",
-                    ms=4,
-                    label="singular",
-                )
-            ax.set_xlabel(_label(g.names[0]))
-            ax.set_ylabel(_label(g.names[1]))
-            ax.set_aspect("equal" if _same_unit(g.names) else "auto")
-    handles = [unreach]
-    if ws.singular.any():
-        from matplotlib.lines import Line2D
-
-        handles.append(Line2D([], [], marker="x", ls="", color="red", label="singular j"))
-    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=9)
+        ax.set_xlabel(_label(g.names[0]))
+        ax.set_ylabel(_label(g.names[1]))
+        ax.set_aspect("equal" if _same_unit(g.names) else "auto")
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=9)
     held = ", ".join(f"{n} = {v:.4g} {component_unit(n)}" for n, v in g.held.items())
     fig.suptitle((title or ws.name) + (f" (held: {held})" if held else ""))
     return fig
+
+
+def _flat(colour: str):
+    """A one-colour colour map."""
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap([colour])
 
 
 def _same_unit(names: Sequence[str]) -> bool:

@@ -387,7 +387,7 @@ def cmd_workspace(args) -> int:
     )
     rows = []
     for what, label in (
-        ("max_abs", f"peak |tau| [{ws.unit}]"),
+        ("max_abs", f"peak |tau| where held [{ws.unit}]"),
         ("force_radius", "force radius [N]"),
         ("sigma_min", "sigma_min of j"),
     ):
