@@ -72,7 +72,9 @@ def main(argv=None):
     )
     same = bool(np.array_equal(ours.reached, base.reached))
     r = ours.reached
-    dq = np.abs(ours.q[r] - base.q[r]).max(axis=1)
+    # joint angles compared modulo 2 pi (the fills may wind round the disc's centre, where
+    # both legs fold, from opposite sides)
+    dq = np.abs(np.angle(np.exp(1j * (ours.q[r] - base.q[r])))).max(axis=1)
     # near the workspace's boundary J_e G is ill-conditioned and q moves more per unit of
     # residual: the task-space size of the difference is sigma_task |dq|
     sigma = np.atleast_1d(mech.actuation_from_jacobians(ours.jc, ours.je).sigma_task)

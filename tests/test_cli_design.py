@@ -266,7 +266,8 @@ def test_layouts_over_a_grid_text(capsys):
         capsys,
     )
     assert code == 0
-    assert "best layout:" in out and "smallest uniform rating" in out and "(12 samples)" in out
+    assert "best layout:" in out and "smallest uniform rating" in out
+    assert "(12 reachable points)" in out
 
 
 @pytest.mark.parametrize(

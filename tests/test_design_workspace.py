@@ -65,7 +65,9 @@ def test_batched_and_sequential_routes_agree(wide):
     assert seq.route == "sequential"
     assert np.array_equal(ws.reachable, seq.reachable)
     r = ws.reachable
-    assert np.abs(ws.q[r] - seq.q[r]).max() < 1e-8
+    # the same configurations; around the centre of the disc (both legs folded) the two
+    # fills may reach the lower half from opposite sides: joint angles 2 pi apart
+    assert np.abs(np.angle(np.exp(1j * (ws.q[r] - seq.q[r])))).max() < 1e-8
     assert np.nanmax(np.abs(ws.max_abs - seq.max_abs)) < 1e-9
     assert np.nanmax(np.abs(ws.force_radius - seq.force_radius)) < 1e-8
     assert np.array_equal(np.isnan(ws.max_abs), np.isnan(seq.max_abs))
@@ -94,7 +96,7 @@ def test_every_point_against_a_fresh_computation(rrr, wide):
         # (the workspace is a disc: the line stays in it)
         line = rrr.pose(rrr.q0) + np.linspace(0, 1, 400)[:, None] * (ws.poses[k] - rrr.pose(rrr.q0))
         if np.min(np.hypot(line[:, 0] - 0.075, line[:, 1])) > 0.03:
-            assert np.abs(rrr.ik_path(line)[-1] - q).max() < 1e-8
+            assert np.abs(np.angle(np.exp(1j * (rrr.ik_path(line)[-1] - q)))).max() < 1e-8
         j = rrr.actuation_matrix(q)
         assert np.allclose(ws.j[k], j, atol=1e-9)
         d = pk.distribute(j, np.array(W), lower=-B, upper=B)

@@ -454,7 +454,8 @@ def cmd_layouts(args) -> int:
         return 0
     print(
         f"{st.name}: layouts of {st.count} of {', '.join(st.candidates)} over "
-        f"{st.region.get('description', '')} ({st.samples} samples)"
+        f"{st.region.get('description', '')}"
+        + (f" ({st.samples} reachable points)" if st.region["kind"] == "grid" else "")
     )
     print(f"wrench {_fmt(w, mech.wrench_components)}")
     methods = list(st.methods)

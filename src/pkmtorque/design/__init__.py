@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from .capability import Capability, capability
 from .grid import Grid, make_grid, parse_grid
+from .layouts import Layout, LayoutStudy, layouts
 from .sizing import Sizing, size_actuators, sizing_from_efforts, uniform_rating
 from .workspace import WorkspaceMap, workspace
 
@@ -28,6 +29,9 @@ __all__ = [
     "parse_grid",
     "WorkspaceMap",
     "workspace",
+    "Layout",
+    "LayoutStudy",
+    "layouts",
     "Sizing",
     "size_actuators",
     "sizing_from_efforts",
