@@ -353,3 +353,10 @@ def test_subset_count_matches_combinations():
     j = np.random.default_rng(0).normal(size=(4, 7))
     cap = capability(j, -1, 1)
     assert cap.normals.shape == (len(list(itertools.combinations(range(7), 3))), 4)
+
+
+def test_exported_lazily_at_the_top_level():
+    from pkmtorque import design
+
+    assert pk.capability is design.capability and pk.Capability is design.Capability
+    assert pk.workspace is design.workspace and pk.WorkspaceMap is design.WorkspaceMap

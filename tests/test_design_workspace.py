@@ -219,3 +219,25 @@ def test_input_errors(rrr):
         with pytest.raises(cls) as info:
             workspace(rrr, **kw)
         assert info.value.key == key, str(info.value)
+
+
+def test_results_pickle_whole(rrr):
+    """A sweep's workers send results back: they pickle, arrays and all."""
+    import pickle
+
+    from pkmtorque.design import layouts
+
+    ws = workspace(rrr, {"x": (0.05, 0.1, 3), "y": (0.2, 0.3, 3)}, hold={"rz": 0.0}, wrench=W)
+    back = pickle.loads(pickle.dumps(ws))
+    assert back.to_dict() == ws.to_dict() and back.grid.shape == (3, 3)
+    st = layouts(
+        rrr,
+        "A,E,B,F,C",
+        4,
+        grid={"x": (0.05, 0.1, 3), "y": (0.2, 0.3, 3)},
+        hold={"rz": 0.0},
+        wrench=W,
+    )
+    assert pickle.loads(pickle.dumps(st)).to_dict() == st.to_dict()
+    cap = capability(ws.j[4], -1, 1, W, components=rrr.wrench_components)
+    assert pickle.loads(pickle.dumps(cap)).force_radius == cap.force_radius

@@ -344,7 +344,9 @@ def _batched(mech, poses, nbrs, start, q_start) -> Traversal | None:
             _predict(steps, k, nc, bk)
 
     def reopen(failed: np.ndarray) -> None:
-        """Steps to failed points from another reached neighbour not tried yet."""
+        """Steps to failed points from another reached neighbour not tried yet (unless a
+        step to them is open already)."""
+        failed = failed[~active[failed] & ~reached[failed]]
         if failed.size == 0:
             return
         cand = nbrs[failed]
