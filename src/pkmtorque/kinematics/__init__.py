@@ -13,7 +13,7 @@ from __future__ import annotations
 from .batch import BatchKinematics
 from .continuation import assemble, check_targets, continue_to, fk, ik
 from .newton import NewtonResult, min_norm_step, newton
-from .path import PathResult, ik_path, track
+from .path import PathResult, ik_path, track, working_modes
 from .system import KinematicSystem
 
 __all__ = [
@@ -23,6 +23,7 @@ __all__ = [
     "ik_path",
     "track",
     "PathResult",
+    "working_modes",
     "KinematicSystem",
     "BatchKinematics",
     "newton",

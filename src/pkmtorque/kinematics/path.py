@@ -40,7 +40,16 @@ from .system import KinematicSystem
 if TYPE_CHECKING:  # annotations only: no import at run time
     from ..mechanism import Mechanism
 
-__all__ = ["PathResult", "ik_path", "track", "levels", "BATCH_MIN_SAMPLES", "FIRST_LEVEL", "REFINE"]
+__all__ = [
+    "PathResult",
+    "ik_path",
+    "track",
+    "levels",
+    "working_modes",
+    "BATCH_MIN_SAMPLES",
+    "FIRST_LEVEL",
+    "REFINE",
+]
 
 #: the batched route runs on paths of at least this many samples (by default)
 BATCH_MIN_SAMPLES = 30
@@ -259,7 +268,7 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
     sys0 = KinematicSystem(mech, "ik", target=targets[0])
     _, a0 = sys0(q_c[0])
     sys0.signature(a0)  # (picks the square rows where there are)
-    mode = _modes(mech, sys0, a0[None])  # the working mode (None with idle motions)
+    mode = working_modes(mech, sys0, a0[None])  # the working mode (None with idle motions)
     unwrapped = targets.copy()
     wraps = mech.task_map.wraps
     if wraps.any():
@@ -312,7 +321,7 @@ def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sy
         qs = bk.integrate(qs, -step)
     else:
         return None
-    if mode is not None and np.any(_modes(mech, sys0, ev.a) != mode):
+    if mode is not None and np.any(working_modes(mech, sys0, ev.a) != mode):
         return None
     corr = np.linalg.norm(bk.difference(guess, qs), axis=1)
     near = np.minimum(
@@ -324,7 +333,7 @@ def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sy
     return qs, ev.a, ev.jc, ev.je
 
 
-def _modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
+def working_modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
     """The working modes of N samples, (N, k) signs as :meth:`KinematicSystem.signature`
     gives them one by one; ``None`` where the system is not square."""
     rows, solver = mech.system_rows, mech.system_solver
