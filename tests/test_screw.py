@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import pkmtorque as pk
@@ -50,15 +51,14 @@ def test_user_function_is_checked_and_a_wrong_one_is_caught(rrr2):
 def test_not_serial_legs_is_a_clear_error(rrr2):
     from pkmtorque.mechanism import Mechanism
 
-    # an end-effector on the left forearm: loop D touches neither it nor its body
-    m = Mechanism(
-        rrr2.model,
-        rrr2.loops,
-        ["A", "E", "B", "F"],
-        "fore_l",
-        ("x", "y", "rz"),
-        rrr2.q0,
-        name="ee on arm",
+    # an end-effector at the left forearm's tip, driven by A and E (the bar and the right arm
+    # then swing idle about C): loop D touches neither it nor its body
+    model = pin.Model(rrr2.model)
+    c = model.getJointId("C")
+    model.addFrame(
+        pin.Frame("fore_l_tip", model.parents[c], 0, model.jointPlacements[c], pin.OP_FRAME)
     )
+    m = Mechanism(model, rrr2.loops, ["A", "E"], "fore_l_tip", ("x", "y"), rrr2.q0, name="arm")
+    assert (m.dof, m.idle) == (2, 1)
     with pytest.raises(pk.InputError, match="neither on the end-effector body"):
         screw.reciprocal_jacobian(m, m.q0)

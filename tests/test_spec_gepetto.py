@@ -235,8 +235,19 @@ def test_gepetto_type_words_any_case(gepetto_dir):
             1,
         ),
         (
-            GOOD + "joint_name: [C]\njoint_type: [SPHERICAL]\n",
-            "joint_name: Gepetto's joint conversions",
+            GOOD + "joint_name: [C]\njoint_type: [CARDAN]\n",
+            "joint_type[0]: unknown joint conversion 'CARDAN' for joint 'C'",
+            5,
+        ),
+        (
+            GOOD + "joint_name: [C, B]\njoint_type: [SPHERICAL]\n",
+            "joint_type: 1 joint_type entries for 2 joint_name entries",
+            5,
+        ),
+        (GOOD + "joint_name: [C]\n", "'joint_name' without 'joint_type'", 4),
+        (
+            GOOD + "joint_name: [C, C]\njoint_type: [FIXED, fixed]\n",
+            "joint_name[1]: joint 'C' is listed twice",
             4,
         ),
         (GOOD + "name_motor: [A]\n", "unknown key 'name_motor'", 4),

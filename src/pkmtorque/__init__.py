@@ -23,6 +23,7 @@ from .errors import (
     MissingDependency,
     NameNotFound,
     PkmError,
+    PkmWarning,
     ShapeError,
     SingularityError,
 )
@@ -51,6 +52,7 @@ __all__ = [
     "BranchJumpError",
     "SingularityError",
     "InfeasibleError",
+    "PkmWarning",
 ]
 
 

@@ -32,6 +32,7 @@ __all__ = [
     "check_configuration",
     "check_position_limits",
     "JointLimit",
+    "UNLIMITED",
 ]
 
 
@@ -214,24 +215,38 @@ class JointLimit:
     upper: float
 
 
+#: a bound beyond this magnitude means none (Pinocchio's default is the largest double)
+UNLIMITED = 1e10
+
+
 def position_limits(model: pin.Model) -> list[JointLimit]:
     """The position limits of the model's 1-DOF joints; a pair with lower >= upper (as some
-    exporters write for unlimited joints) and a pair of infinities mean none."""
+    exporters write for unlimited joints) means none, and so does a bound beyond
+    :data:`UNLIMITED` (Pinocchio's default for a joint without limits is the largest double)."""
     out = []
     for jid in range(1, model.njoints):
         jm = model.joints[jid]
         if jm.nq != 1 or jm.nv != 1:
             continue
         lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+        lo = float(lo) if abs(lo) < UNLIMITED else -np.inf
+        hi = float(hi) if abs(hi) < UNLIMITED else np.inf
         if lo < hi and (np.isfinite(lo) or np.isfinite(hi)):
-            out.append(JointLimit(model.names[jid], jm.idx_q, float(lo), float(hi)))
+            out.append(JointLimit(model.names[jid], jm.idx_q, lo, hi))
     return out
 
 
 def check_position_limits(
-    limits: list[JointLimit], q: np.ndarray, what: str = "pose", location: str | None = None
+    limits: list[JointLimit],
+    q: np.ndarray,
+    what: str = "pose",
+    location: str | None = None,
+    source: str = "URDF",
 ) -> None:
     """Raise where a configuration (or (N, nq) batch) leaves a joint's position limits.
+
+    Args:
+        source: where the limits come from, for the message (``URDF``, ``MJCF``).
 
     Raises:
         KinematicsError: naming the joint, the value, the limits and the sample.
@@ -246,7 +261,7 @@ def check_position_limits(
             gap = max(lim.lower - col[k], col[k] - lim.upper)
             raise KinematicsError(
                 f"the {what}{at} needs joint '{lim.name}' = {col[k]:.6g}, "
-                f"beyond its limits [{lim.lower:.6g}, {lim.upper:.6g}] (URDF)",
+                f"beyond its limits [{lim.lower:.6g}, {lim.upper:.6g}] ({source})",
                 residual=float(gap),
                 location=location,
             )

@@ -24,6 +24,7 @@ __all__ = [
     "BranchJumpError",
     "SingularityError",
     "InfeasibleError",
+    "PkmWarning",
     "format_choices",
     "as_float_array",
 ]
@@ -241,6 +242,12 @@ class InfeasibleError(PkmError):
         super().__init__(message, **fields)
 
 
+class PkmWarning(UserWarning):
+    """Something pkmtorque did on the user's behalf that they should know of (a name a file
+    gives that is ignored, a value adjusted); ``warnings.warn`` carries it, the CLI shows it
+    on standard error."""
+
+
 def as_float_array(value, what: str):
     """``np.asarray(value, dtype=float)``, with a :class:`ShapeError` naming ``what`` for text,
     ragged lists, complex numbers or anything else that is not an array of real numbers."""
@@ -252,5 +259,5 @@ def as_float_array(value, what: str):
         if np.iscomplexobj(value):
             raise TypeError
         return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ShapeError(f"{what}: expected an array of real numbers, got {value!r:.60}") from None

@@ -20,6 +20,7 @@ import pinocchio as pin
 from . import kinematics
 from .actuation import Actuation, ActuationSolver, singularity_error, square_rows
 from .configuration import (
+    JointLimit,
     check_configuration,
     check_position_limits,
     config_to_mapping,
@@ -28,11 +29,19 @@ from .configuration import (
     position_limits,
     unit_blocks,
 )
-from .errors import InputError, NameNotFound, ShapeError, as_float_array
+from .construction import (
+    check_rank_tol,
+    chosen_end_effectors,
+    dof_names,
+    end_effector_specs,
+    seed_array,
+)
+from .errors import InputError, NameNotFound, as_float_array
 from .loops import LoopConstraint
-from .model import build_model, config_from_mapping, frame_id
-from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
-from .structure import Analysis, analyse, task_problem, unheld_floating_joints
+from .model import build_model, config_from_mapping, frame_id, seed_configuration
+from .seeding import check_seed, revolute_joints, settle
+from .spec import EndEffectorSpec, MechanismSpec, read_any, resolve_path
+from .structure import Analysis, analyse, describe, task_problem, unheld_floating_joints
 from .task import TaskBlock, TaskMap
 
 __all__ = ["Mechanism", "Actuation", "Analysis", "load"]
@@ -51,16 +60,22 @@ class Mechanism:
         data: this mechanism's own ``pin.Data``.
         loops: the loop constraints.
         actuated: actuated joint names (order of tau and of j's columns).
-        task: task coordinates (order of j's rows and of a pose), ``()`` without end-effector.
+        task: task coordinates (order of j's rows and of a pose), ``()`` without end-effector;
+            with several end-effectors qualified by their frame (``left_foot.x``).
         task_map: the :class:`~pkmtorque.task.TaskMap` (``None`` without end-effector).
-        end_effector: end-effector frame name, or ``None``.
+        end_effector: the (first) end-effector frame name, or ``None``.
+        end_effectors: every end-effector frame, in the order of j's rows.
+        q_seed: the seed configuration the loops were closed from (inside the limits).
         q0: the assembled seed configuration.
+        rank_tol: the relative tolerance on singular values for ranks (mobility, idle
+            motions); ``rank_tol=`` of :func:`load` or ``rank_tol:`` of the file.
         analysis: the structure at ``q0`` (:class:`~pkmtorque.structure.Analysis`).
         limits: actuator name -> (lower, upper) bounds [N·m] or [N].
         spec: the description it was built from (``None`` when built by hand).
     """
 
-    #: relative tolerance on singular values for ranks (loop Jacobian, idle motions)
+    #: the default relative tolerance on singular values for ranks (loop Jacobian, idle
+    #: motions); a mechanism's own comes from ``rank_tol:`` or ``load(rank_tol=)``
     rank_tol = 1e-9
     #: relative smallest singular value below which j or J_e G counts as singular
     singular_tol = 1e-8
@@ -72,14 +87,15 @@ class Mechanism:
         model: pin.Model,
         loops: list[LoopConstraint],
         actuated: list[str],
-        end_effector: str | None = None,
-        task: tuple[str, ...] | list[str] | None = None,
+        end_effector: str | list[str] | tuple[EndEffectorSpec, ...] | None = None,
+        task: Any = None,
         seed: dict[str, Any] | np.ndarray | None = None,
         *,
         name: str = "",
         limits: dict[str, tuple[float, float]] | None = None,
         spec: MechanismSpec | None = None,
         overridden: bool = False,
+        rank_tol: float | None = None,
     ):
         self.model = model
         self.data = model.createData()
@@ -87,6 +103,8 @@ class Mechanism:
         self.name = name or model.name
         self.spec = spec
         self.nc = sum(lp.size for lp in self.loops)
+        if rank_tol is not None:
+            self.rank_tol = check_rank_tol(rank_tol)
         # end-effector and task given by the caller, not read from the file
         self._overridden = overridden
         self._cache_q: np.ndarray | None = None
@@ -106,18 +124,22 @@ class Mechanism:
         self._act_v = np.array([model.joints[j].idx_v for j in self._act_jid], dtype=int)
         self._act_v.flags.writeable = False
 
-        self.end_effector = end_effector
         self.task: tuple[str, ...] = ()
         self.task_map: TaskMap | None = None
-        if end_effector is not None:
-            if not task:
-                raise self._err("end_effector.task", "an end-effector needs task coordinates")
-            self.task = parse_task(list(task))
-            key = "end_effector" if overridden else "end_effector.frame"
-            fid = frame_id(model, end_effector, **self._where(key))
-            self.task_map = TaskMap([TaskBlock(end_effector, fid, self.task)])
-        elif task:
-            raise self._err("end_effector", "task coordinates given without an end-effector")
+        try:
+            ees = end_effector_specs(end_effector, task)
+        except InputError as exc:
+            raise exc.restated(location=self.name) from None
+        self.end_effectors = tuple(e.frame for e in ees)
+        self.end_effector = self.end_effectors[0] if ees else None
+        if ees:
+            blocks = []
+            for k, e in enumerate(ees):
+                key = "end_effector" if overridden else f"{self._ee_key(k)}.frame"
+                fid = frame_id(model, e.frame, **self._where(key))
+                blocks.append(TaskBlock(e.frame, fid, e.task))
+            self.task_map = TaskMap(blocks)
+            self.task = self.task_map.labels
 
         self.limits = dict(limits or {})
         for a in self.limits:
@@ -136,16 +158,15 @@ class Mechanism:
                 "carries: add a loop to one of its links",
             )
 
-        if isinstance(seed, np.ndarray):
-            q_seed = np.array(seed, dtype=float)
-            if q_seed.shape != (model.nq,):
-                raise ShapeError(
-                    f"expected a configuration of {model.nq} values, got shape {q_seed.shape}",
-                    key="seed",
-                )
-        else:
-            q_seed = config_from_mapping(model, seed or {}, spec=spec)
-        self.q0 = kinematics.assemble(self, q_seed)
+        q_seed = seed_array(model, seed, spec)
+        source = spec.format_name if spec is not None else "model"
+        revolute = {iq for _, iq in revolute_joints(model)}
+        q_seed, bad, why = check_seed(q_seed, self._position_limits, revolute, source)
+        if bad is not None:
+            raise self._err(f"seed.{bad.name}", why + ": give a seed inside them")
+        self.q_seed = q_seed
+        self.q_seed.flags.writeable = False
+        self.q0 = settle(self, self.q_seed, kinematics.assemble(self, self.q_seed), source)
         self.q0.flags.writeable = False
         self.analysis = self.analyse(self.q0)
         self._check_task()
@@ -165,43 +186,42 @@ class Mechanism:
         cls,
         spec: MechanismSpec,
         *,
-        end_effector: str | None = None,
-        task: list[str] | tuple[str, ...] | str | None = None,
+        end_effector: str | list[str] | None = None,
+        task: Any = None,
+        seed: dict[str, Any] | None = None,
+        rank_tol: float | None = None,
     ) -> Mechanism:
         """Build the model and the mechanism from a validated description.
 
         Args:
             spec: the description.
-            end_effector: override (or supply) the end-effector frame.
-            task: override (or supply) the task coordinates.
+            end_effector: override (or supply) the end-effector frame, or several.
+            task: override (or supply) the task coordinates (see :func:`load`).
+            seed: joint name -> value over the file's seed; ``keyframe`` names an MJCF
+                keyframe to start from.
+            rank_tol: override the relative rank tolerance (``rank_tol:`` of the file).
         """
         model, loops = build_model(spec)
-        if end_effector is not None and not isinstance(end_effector, str):
-            raise InputError(f"expected a frame name, got {end_effector!r}", key="end_effector")
-        task = parse_task(task, "task") if task is not None else None
-        ee = spec.end_effector
-        frame = end_effector or (ee.frame if ee else None)
-        tsk = tuple(task) if task else (ee.task if ee else None)
-        if frame is not None and tsk is None:
-            raise InputError(
-                f"end-effector '{frame}' given without task coordinates "
-                f"(from {' '.join(TASK_COORDINATES)})",
-                key="task",
-            )
-        if tsk is not None and frame is None:
-            raise InputError("task coordinates given without an end-effector frame", key="task")
+        ees = chosen_end_effectors(spec, end_effector, task)
         return cls(
             model,
             loops,
             spec.actuated,
-            frame,
-            tsk,
-            spec.seed,
+            ees,
+            None,
+            seed_configuration(model, spec, seed),
             name=spec.name,
             limits=spec.limits,
             spec=spec,
             overridden=end_effector is not None or task is not None,
+            rank_tol=rank_tol if rank_tol is not None else spec.rank_tol,
         )
+
+    def _ee_key(self, k: int) -> str:
+        """The file's key of the k-th end-effector: ``end_effector`` or ``end_effector[k]``."""
+        if self.spec is not None and f"end_effector[{k}]" in self.spec.lines:
+            return f"end_effector[{k}]"
+        return "end_effector"
 
     def _where(self, key: str) -> dict[str, str]:
         """The ``key``/``location`` fields of an error about ``key``: the file's line, or,
@@ -225,6 +245,8 @@ class Mechanism:
         return InputError(message, **self._where(key))
 
     def _joint(self, name: str, key: str) -> int:
+        if not self.model.existJointName(name) and self.spec and name in self.spec.locked:
+            raise self._err(key, f"joint '{name}' is locked (locked:): a motor needs a free joint")
         if not self.model.existJointName(name):
             cut = [lp for lp in self.loops if name in (lp.name, *lp.frames)]
             if cut:
@@ -238,17 +260,19 @@ class Mechanism:
         return joint_id(self.model, name, **self._where(key))
 
     def _check_task(self) -> None:
-        """Every task coordinate must be movable, and their number must equal the DOF."""
+        """Every task coordinate must be movable, their number equal the DOF, their rows
+        independent (see :func:`pkmtorque.structure.task_problem`)."""
         if self.task_map is None:
             return
+        self.update(self.q0)
         problem = task_problem(
             self.analysis,
             self.task_jacobian(self.q0),
-            self.ee_jacobian(self.q0),
-            self.task,
-            self.end_effector,
+            [self._jacobian(f) for f in self.task_map.fids],
+            self.task_map,
+            [self._ee_key(k) for k in range(len(self.task_map.blocks))],
             self.n_actuated,
-            self.rank_tol,
+            dof_names(self.model),
         )
         if problem is not None:
             raise self._err(*problem)
@@ -312,8 +336,14 @@ class Mechanism:
 
     @property
     def wrench_components(self) -> tuple[str, ...]:
-        """The names of j's rows: ``fx fy fz mx my mz`` picked by the task."""
-        return self.task_map.wrench_components if self.task_map is not None else ()
+        """The names of j's rows: ``fx fy fz mx my mz`` picked by the task (qualified by the
+        frame with several end-effectors: ``left_foot.fz``)."""
+        return self.task_map.wrench_labels if self.task_map is not None else ()
+
+    @property
+    def joint_limits(self) -> tuple[JointLimit, ...]:
+        """The position limits of the 1-DOF joints (the URDF's or MJCF's)."""
+        return tuple(self._position_limits)
 
     @property
     def ee_fid(self) -> int | None:
@@ -374,9 +404,10 @@ class Mechanism:
         return check_configuration(self.model, q, self._unit_blocks)
 
     def check_joint_limits(self, q: np.ndarray, what: str = "pose") -> None:
-        """Raise KinematicsError where a configuration (or (N, nq) batch) leaves the URDF
-        position limits of a joint, naming the joint, the value and the limits."""
-        check_position_limits(self._position_limits, q, what, self.name)
+        """Raise KinematicsError where a configuration (or (N, nq) batch) leaves the URDF (or
+        MJCF) position limits of a joint, naming the joint, the value and the limits."""
+        source = self.spec.format_name if self.spec is not None else "model"
+        check_position_limits(self._position_limits, q, what, self.name, source)
 
     def update(self, q: np.ndarray) -> None:
         """Run forward kinematics and joint Jacobians at q (cached: a no-op for the same q)."""
@@ -595,45 +626,42 @@ class Mechanism:
         return kinematics.fk(self, actuator_values, q0)
 
     def describe(self) -> dict[str, Any]:
-        """A JSON-ready summary (the ``info`` command)."""
-        return {
-            "name": self.name,
-            "file": str(self.spec.path) if self.spec is not None and self.spec.path else None,
-            "nq": self.nq,
-            "nv": self.nv,
-            "constraint_rank": self.analysis.constraint_rank,
-            "mobility": self.mobility,
-            "idle": self.idle,
-            "dof": self.dof,
-            "actuated": list(self.actuated),
-            "redundancy": self.redundancy,
-            "end_effector": self.end_effector,
-            "task": list(self.task),
-            "wrench": list(self.wrench_components),
-            "loops": [
-                {"name": lp.name, "type": lp.type, "frames": list(lp.frames), "equations": lp.size}
-                for lp in self.loops
-            ],
-            "limits": {a: list(b) for a, b in self.limits.items()},
-        }
+        """A JSON-ready summary (the ``info`` command; see
+        :func:`pkmtorque.structure.describe`)."""
+        return describe(self)
 
 
 def load(
     path: str | Path,
     *,
-    end_effector: str | None = None,
-    task: list[str] | tuple[str, ...] | str | None = None,
+    end_effector: str | list[str] | None = None,
+    task: Any = None,
+    seed: dict[str, Any] | None = None,
+    rank_tol: float | None = None,
 ) -> Mechanism:
     """Load a mechanism: a pkmtorque YAML, a Gepetto ``robot.yaml``, an MJCF file, or the name
     of a bundled mechanism (``2rrr``, ``3rrr``, ...).
 
     Args:
         path: the file (or bundled name).
-        end_effector: end-effector frame, where the file names none (or to override it).
-        task: task coordinates for that end-effector.
+        end_effector: end-effector frame, where the file names none (or to override it); a
+            list of frames for several end-effectors (j's rows follow them in order).
+        task: task coordinates for that end-effector (``"x,y,rz"`` or a list); for several,
+            one block per frame (a list of lists, or ``"x,y,z;x,y,z"``), or one for all.
+        seed: joint name -> value, over the file's seed (an angle for a revolute joint,
+            ``[x, y, z, roll, pitch, yaw]`` for a floating one, ...); ``{"keyframe": NAME}``
+            starts from an MJCF keyframe.
+        rank_tol: relative tolerance on singular values for ranks (default 1e-9, or the
+            file's ``rank_tol:``): raise it above a near-idle motion's size to count that
+            motion as idle.
 
     Raises:
         MechanismFileError, NameNotFound, AssemblyError: with one-line messages.
+
+    Warns:
+        PkmWarning: a Gepetto file converts joints its URDF does not have (ignored).
     """
     spec = read_any(resolve_path(path))
-    return Mechanism.from_spec(spec, end_effector=end_effector, task=task)
+    return Mechanism.from_spec(
+        spec, end_effector=end_effector, task=task, seed=seed, rank_tol=rank_tol
+    )

@@ -7,19 +7,22 @@ only the model can check (frames, joints) raise errors located at the spec's key
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
-from xml.parsers import expat
 
 import numpy as np
 import pinocchio as pin
 
-from .configuration import set_joint
+from .configuration import joint_names, set_joint
 from .errors import InputError, MechanismFileError, NameNotFound
 from .loops import LoopConstraint, make_loop
+from .model_edit import convert_joints, lock_joints
+from .seeding import base_configuration
+from .spec.compose import compose_urdf
 from .spec.mjcf import build_mjcf_tree
 from .spec.schema import FrameDecl, MechanismSpec
+from .spec.urdf import read_urdf
+from .spec.xmltree import quiet_stderr
 
 __all__ = [
     "build_model",
@@ -29,49 +32,76 @@ __all__ = [
     "frame_names",
     "make_loops",
     "config_from_mapping",
+    "seed_configuration",
 ]
 
 
-def _check_xml(path: Path) -> ET.Element:
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        line = exc.position[0] if getattr(exc, "position", None) else None
-        problem = expat.ErrorString(exc.code)  # the parser's words, without its position
-        raise MechanismFileError(path, f"malformed XML: {problem}", line) from None
-    except OSError as exc:
-        raise MechanismFileError(path, f"cannot read: {exc.strerror}") from None
-    return root
+def _pin_urdf(source: str, where: Path, *, xml: bool = False) -> pin.Model:
+    """Pinocchio's URDF parser, its standard error captured (urdfdom prints ``Error:``
+    reports there before raising): its first report becomes the message."""
+    with quiet_stderr() as captured:
+        try:
+            return pin.buildModelFromXML(source) if xml else pin.buildModelFromUrdf(source)
+        except (ValueError, RuntimeError) as exc:
+            error = exc
+    detail = captured.first_error() or str(error).strip().splitlines()[0]
+    raise MechanismFileError(where, f"invalid URDF (Pinocchio's parser): {detail}") from None
 
 
 def build_tree(path: str | Path, fmt: str = "urdf") -> pin.Model:
     """Parse a URDF (or MJCF) spanning tree into a ``pin.Model``.
 
+    A URDF is checked as XML first (:func:`pkmtorque.spec.urdf.read_urdf`: one tree, names,
+    numbers, axes), so that every fault is one line naming the culprit.
+
     Raises:
         MechanismFileError: the file is missing or malformed (with the line when known).
     """
     path = Path(path)
-    if not path.exists():
-        raise MechanismFileError(path, "no such file")
-    root = _check_xml(path)
-    if fmt == "urdf":
-        if root.tag != "robot":
-            raise MechanismFileError(
-                path, f"not a URDF: the root element is <{root.tag}>, expected <robot>"
-            )
-        for joint in root.iter("joint"):
-            if joint.find("mimic") is not None:
-                raise MechanismFileError(
-                    path,
-                    f"joint '{joint.get('name')}' is a mimic joint: not supported (model the "
-                    "coupling as a loop, or make it an independent joint)",
-                )
-        try:
-            return pin.buildModelFromUrdf(str(path))
-        except (ValueError, RuntimeError) as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise MechanismFileError(path, f"invalid URDF: {first}") from None
-    raise MechanismFileError(path, f"unknown model format '{fmt}' (valid: urdf, mjcf)")
+    if fmt == "mjcf":
+        return build_mjcf_tree(path)
+    if fmt != "urdf":
+        raise MechanismFileError(path, f"unknown model format '{fmt}' (valid: urdf, mjcf)")
+    read_urdf(path)
+    return _pin_urdf(str(path), path)
+
+
+def _spanning_tree(spec: MechanismSpec) -> tuple[pin.Model, dict[str, str]]:
+    """The spec's tree as a model, and its mimic joints (joint -> the joint it follows)."""
+    if spec.parts:
+        comp = compose_urdf(spec)
+        return _pin_urdf(comp.xml, spec.model_file, xml=True), comp.mimic_joints
+    if spec.model_format == "mjcf":
+        return build_mjcf_tree(spec.model_file), {}
+    if spec.model_format != "urdf":
+        raise MechanismFileError(
+            spec.model_file, f"unknown model format '{spec.model_format}' (valid: urdf, mjcf)"
+        )
+    tree = read_urdf(spec.model_file)
+    return _pin_urdf(str(spec.model_file), spec.model_file), tree.mimic_joints
+
+
+def _lock(model: pin.Model, spec: MechanismSpec, mimic: dict[str, str]) -> pin.Model:
+    """Remove the ``locked`` joints; a mimic joint left unlocked is refused."""
+    free = [m for m in mimic if m not in spec.locked]
+    if free:
+        joint = free[0]
+        key = "urdf[0]" if spec.parts else "urdf"
+        raise spec.error(
+            key,
+            f"joint '{joint}' is a mimic joint (it follows '{mimic[joint]}'): pkmtorque does "
+            f"not couple joints; lock it (locked: {{{joint}: 0.0}}) or model the coupling as "
+            "a loop",
+            value=joint,
+        )
+    for name in spec.locked:
+        if not model.existJointName(name):
+            exc = NameNotFound("joint", name, joint_names(model), key=f"locked.{name}")
+            raise spec.restate(exc, f"locked.{name}") from None
+    try:
+        return lock_joints(model, spec.locked)
+    except InputError as exc:
+        raise spec.error(exc.key or "locked", exc.detail) from None
 
 
 def frame_names(model: pin.Model) -> list[str]:
@@ -178,11 +208,48 @@ def config_from_mapping(
     return q
 
 
+def seed_configuration(
+    model: pin.Model, spec: MechanismSpec, override: dict[str, Any] | None = None
+) -> np.ndarray:
+    """The seed of a spec: its ``seed:`` values, then ``override``'s (from the API), over a
+    base (an MJCF keyframe when one is named, else the file's ``qpos0``, else neutral).
+
+    Raises:
+        NameNotFound, MechanismFileError, InputError: an unknown joint or keyframe, a bad
+            value, or a locked joint given a seed; located at ``seed.<joint>``.
+    """
+    if override is not None and not isinstance(override, dict):
+        raise InputError(f"expected a mapping joint -> value, got {override!r:.60}", key="seed")
+    override = dict(override or {})
+    keyframe = override.pop("keyframe", None) or spec.keyframe
+    for name in [*spec.seed, *override]:
+        if name in spec.locked:
+            raise InputError(
+                f"joint '{name}' is locked (locked: {{{name}: {spec.locked[name]}}}): it takes "
+                "no seed",
+                key=f"seed.{name}",
+                location=spec.location(f"seed.{name}") if name in spec.seed else spec.name,
+            )
+    try:
+        base = base_configuration(model, keyframe)
+    except InputError as exc:
+        in_file = keyframe == spec.keyframe and spec.keyframe is not None
+        raise (
+            spec.restate(exc, "seed.keyframe") if in_file else exc.restated(location=spec.name)
+        ) from None
+    q = config_from_mapping(model, spec.seed, base, spec)
+    try:
+        return config_from_mapping(model, override, q)
+    except InputError as exc:
+        raise exc.restated(location=spec.name) from None
+
+
 def build_model(spec: MechanismSpec) -> tuple[pin.Model, list[LoopConstraint]]:
-    """The spanning tree of a description (URDF or MJCF), its declared frames and its loops."""
-    if spec.model_format == "mjcf":
-        model = build_mjcf_tree(spec.model_file)
-    else:
-        model = build_tree(spec.model_file, spec.model_format)
+    """The spanning tree of a description (one URDF, URDF parts composed, or MJCF), with
+    Gepetto's joint conversions applied, the locked joints removed, the declared frames added,
+    and its loops."""
+    model, mimic = _spanning_tree(spec)
+    model = convert_joints(model, spec.conversions)
+    model = _lock(model, spec, mimic)
     add_frames(model, spec.frames, spec)
     return model, make_loops(model, spec)

@@ -171,6 +171,21 @@ class TaskMap:
         return tuple(c for b in self.blocks for c in b.wrench_components)
 
     @property
+    def labels(self) -> tuple[str, ...]:
+        """The names of the pose's entries: the coordinates for one frame (``x``, ``rz``),
+        qualified by the frame for several (``left_foot.x``)."""
+        if len(self.blocks) == 1:
+            return self.coords
+        return tuple(f"{b.frame}.{c}" for b in self.blocks for c in b.coords)
+
+    @property
+    def wrench_labels(self) -> tuple[str, ...]:
+        """The names of j's rows, qualified by the frame as :attr:`labels` are."""
+        if len(self.blocks) == 1:
+            return self.wrench_components
+        return tuple(f"{b.frame}.{c}" for b in self.blocks for c in b.wrench_components)
+
+    @property
     def wraps(self) -> np.ndarray:
         """(size,) True for angles."""
         return np.concatenate([b.wraps for b in self.blocks]) if self.blocks else np.zeros(0, bool)

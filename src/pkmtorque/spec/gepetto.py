@@ -10,8 +10,14 @@ The convention of Gepetto/example-parallel-robots::
 (placements coincide). The spanning tree is ``robot.urdf`` in the same folder, or the file an
 optional ``urdf:`` key names. These files name no end-effector: pass one to
 :func:`pkmtorque.load` (``end_effector=``, ``task=``) or on the command line
-(``--end-effector FRAME --task ...``). The seed is the URDF's neutral configuration; the
-loops are closed from there by the usual assembly.
+(``--end-effector FRAME --task ...``). The seed is the URDF's neutral configuration (or the
+``seed=`` given to :func:`pkmtorque.load`); the loops are closed from there by the usual
+assembly.
+
+``joint_name`` / ``joint_type`` convert URDF joints as Gepetto's loader does
+(:mod:`pkmtorque.model_edit`): ``SPHERICAL``, the universal joints ``UJOINT_XY``, ``UJOINT_ZY``,
+... (any two of X, Y, Z) and ``FIXED``, in any case. A name the URDF does not have is ignored,
+as Gepetto's loader ignores it, with a :class:`~pkmtorque.errors.PkmWarning`.
 
 Errors are one-line :class:`~pkmtorque.errors.MechanismFileError` messages that use the
 file's own keys (``closed_loop[0][1]``, ``name_mot[2]``, ``type[0]``), also for names the
@@ -21,19 +27,33 @@ model builder resolves later (an unknown frame or motor joint raises
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import MechanismFileError, format_choices
+from ..errors import MechanismFileError, PkmWarning, format_choices
 from .schema import LoopSpec, MechanismSpec
+from .urdf import read_urdf
 from .yaml_io import line_map
 
-__all__ = ["GEPETTO_KEYS", "GEPETTO_TYPES", "parse_gepetto"]
+__all__ = ["GEPETTO_KEYS", "GEPETTO_TYPES", "CONVERSIONS", "conversion_kind", "parse_gepetto"]
 
 #: Keys a Gepetto ``robot.yaml`` may hold (``urdf`` and ``name`` are pkmtorque additions).
 GEPETTO_KEYS = ("closed_loop", "type", "name_mot", "joint_name", "joint_type", "urdf", "name")
 #: Gepetto constraint type words (compared case-insensitively) -> pkmtorque loop types.
 GEPETTO_TYPES = {"3d": "point", "6d": "frame"}
+#: Gepetto's joint_type words: SPHERICAL, FIXED and the universal joints UJOINT_AB
+CONVERSIONS = (
+    "SPHERICAL",
+    "FIXED",
+    *(f"UJOINT_{a}{b}" for a in "XYZ" for b in "XYZ" if a != b),
+)
+
+
+def conversion_kind(word: str) -> str | None:
+    """The canonical conversion for a ``joint_type`` word (any case), or ``None``."""
+    word = str(word).strip().upper()
+    return word if word in CONVERSIONS else None
 
 
 class _Reader:
@@ -79,14 +99,6 @@ class _Reader:
                     f"({format_choices(str(key), GEPETTO_KEYS)})",
                     value=key,
                     valid=GEPETTO_KEYS,
-                )
-        for key in ("joint_name", "joint_type"):
-            if self.data.get(key):
-                raise self.fail(
-                    key,
-                    "Gepetto's joint conversions (SPHERICAL, CARDAN, FIXED) are not supported: "
-                    "model those joints in the URDF itself (e.g. three revolute joints for a "
-                    "spherical one)",
                 )
 
     def urdf(self) -> Path:
@@ -155,6 +167,58 @@ class _Reader:
         ltype = GEPETTO_TYPES[word.strip().lower()]
         return LoopSpec(name=f"closure{k + 1}", type=ltype, frames=(fa, fb))
 
+    def conversions(self, urdf_joints: list[str]) -> dict[str, str]:
+        """``joint_name`` -> ``joint_type``, for the joints the URDF has (the others are
+        ignored with a warning, as Gepetto's loader ignores them)."""
+        names = self.data.get("joint_name")
+        types = self.data.get("joint_type")
+        if names is None and types is None:
+            return {}
+        if names is None or types is None:
+            given, missing = (
+                ("joint_name", "joint_type") if types is None else ("joint_type", "joint_name")
+            )
+            raise self.fail(given, f"'{given}' without '{missing}': give both, one type per joint")
+        names = self.list("joint_name", names, "joint names")
+        types = self.list("joint_type", types, "joint types")
+        if len(names) != len(types):
+            raise self.fail(
+                "joint_type",
+                f"{len(types)} joint_type entries for {len(names)} joint_name entries: give "
+                "one type per joint",
+            )
+        out: dict[str, str] = {}
+        ignored: list[str] = []
+        for k, (name, word) in enumerate(zip(names, types)):
+            joint = self.name(f"joint_name[{k}]", name, "a joint name")
+            kind = conversion_kind(word) if isinstance(word, str) else None
+            if kind is None:
+                raise self.fail(
+                    f"joint_type[{k}]",
+                    f"unknown joint conversion {word!r} for joint '{joint}' "
+                    f"({format_choices(str(word).upper(), CONVERSIONS)})",
+                    value=word,
+                    valid=CONVERSIONS,
+                )
+            if joint in out:
+                raise self.fail(f"joint_name[{k}]", f"joint '{joint}' is listed twice", value=joint)
+            if joint not in urdf_joints:
+                ignored.append(joint)
+                continue
+            out[joint] = kind
+        if ignored:
+            line = self.lines.get("joint_name")
+            where = f"{self.path}:{line}" if line is not None else str(self.path)
+            warnings.warn(
+                PkmWarning(
+                    f"{where}: joint_name: {len(ignored)} joint{'s' if len(ignored) > 1 else ''} "
+                    f"the URDF does not have, ignored as Gepetto's loader ignores them: "
+                    f"{', '.join(ignored)}"
+                ),
+                stacklevel=4,
+            )
+        return out
+
     def motors(self) -> list[str]:
         """The actuated joints of ``name_mot``, distinct."""
         if "name_mot" not in self.data:
@@ -188,7 +252,11 @@ def parse_gepetto(data: Any, path: str | Path) -> MechanismSpec:
 
     Returns:
         A spec with one loop per ``closed_loop`` pair (named ``closure1``, ``closure2``, ...),
-        ``actuated`` from ``name_mot``, no end-effector and the neutral configuration as seed.
+        ``actuated`` from ``name_mot``, the joint conversions, no end-effector and the
+        neutral configuration as seed.
+
+    Warns:
+        PkmWarning: ``joint_name`` lists joints the URDF does not have (they are ignored).
 
     Raises:
         MechanismFileError: a missing or malformed key, an unknown constraint type, lengths of
@@ -206,11 +274,13 @@ def parse_gepetto(data: Any, path: str | Path) -> MechanismSpec:
     name = str(data.get("name") or path.parent.resolve().name or model_file.stem)
     loops = reader.loops()
     actuated = reader.motors()
+    conversions = reader.conversions(list(read_urdf(model_file).joints))
     return MechanismSpec(
         name=name,
         model_file=model_file,
         loops=loops,
         actuated=actuated,
+        conversions=conversions,
         path=path,
         model_format="urdf",
         lines=reader.spec_lines,

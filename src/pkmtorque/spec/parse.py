@@ -12,6 +12,7 @@ from typing import Any
 
 from ..errors import format_choices
 from . import sections
+from .compose import parse_parts
 from .schema import MechanismSpec
 from .yaml_io import line_map, read_yaml
 
@@ -26,8 +27,10 @@ TOP_KEYS = (
     "actuated",
     "end_effector",
     "seed",
+    "locked",
     "frames",
     "limits",
+    "rank_tol",
     "study",
     "description",
 )
@@ -50,7 +53,14 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
     probe = MechanismSpec(name="", model_file=Path(), path=path, lines=lines)
     _check_top(probe, data)
     base = path.parent if path is not None else Path.cwd()
-    fmt, model_file = _model_file(probe, data, base)
+    parts = ()
+    if isinstance(data.get("urdf"), list):
+        if "mjcf" in data:
+            raise probe.error("mjcf", "give either 'urdf' or 'mjcf', not both")
+        parts = parse_parts(probe, data["urdf"], base)
+        fmt, model_file = "urdf", parts[0].file
+    else:
+        fmt, model_file = _model_file(probe, data, base)
     name = str(data.get("name") or (path.stem if path is not None else model_file.stem))
     spec = MechanismSpec(
         name=name,
@@ -58,13 +68,16 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
         path=path,
         lines=lines,
         model_format=fmt,
+        parts=parts,
         description=str(data.get("description") or ""),
     )
     spec.frames = sections.parse_frames(spec, data.get("frames"))
     spec.loops = sections.parse_loops(spec, data.get("loops"))
     spec.actuated = sections.parse_actuated(spec, data.get("actuated"))
-    spec.end_effector = sections.parse_end_effector(spec, data.get("end_effector"))
-    spec.seed = sections.parse_seed(spec, data.get("seed"))
+    spec.end_effectors = sections.parse_end_effector(spec, data.get("end_effector"))
+    spec.seed, spec.keyframe = sections.parse_seed(spec, data.get("seed"))
+    spec.locked = sections.parse_locked(spec, data.get("locked"))
+    spec.rank_tol = sections.parse_rank_tol(spec, data.get("rank_tol"))
     spec.limits = sections.parse_limits(spec, data.get("limits"), spec.actuated)
     spec.study = sections.parse_study(spec, data.get("study"))
     return spec

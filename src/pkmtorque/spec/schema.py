@@ -21,8 +21,11 @@ __all__ = [
     "FrameDecl",
     "LoopSpec",
     "EndEffectorSpec",
+    "UrdfPart",
     "MechanismSpec",
     "parse_task",
+    "parse_tasks",
+    "check_name",
 ]
 
 #: Task coordinate names, in the order of the wrench components fx fy fz mx my mz.
@@ -70,10 +73,32 @@ class LoopSpec:
 
 @dataclass(frozen=True)
 class EndEffectorSpec:
-    """The end-effector frame and the task coordinates (order of j's rows and of a pose)."""
+    """An end-effector frame and its task coordinates (order of j's rows and of a pose)."""
 
     frame: str
     task: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class UrdfPart:
+    """One URDF of a mechanism composed of several (``urdf:`` as a list of parts).
+
+    Attributes:
+        file: the URDF file (resolved: a path, or a ``package://`` URL found on disk).
+        source: the file as written (a path or a ``package://`` URL), for messages.
+        prefix: prepended to every link and joint name of the part.
+        parent: the link (of an earlier part, prefixed name) it is fixed to; ``None``: the
+            world.
+        xyz: position of the part's root link in the parent [m].
+        rpy: its orientation there, URDF roll-pitch-yaw [rad].
+    """
+
+    file: Path
+    source: str
+    prefix: str = ""
+    parent: str | None = None
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -85,11 +110,19 @@ class MechanismSpec:
         path: the YAML file it came from (``None`` when built in code).
         model_file: the URDF (or MJCF) file of the spanning tree.
         model_format: ``"urdf"`` or ``"mjcf"``.
+        parts: the URDFs of a composed mechanism (``model_file`` is then the first one's);
+            empty for one file.
         loops: loop closures.
         actuated: actuated joint names, the order of tau and of j's columns.
-        end_effector: end-effector and task, or ``None``.
+        end_effectors: the end-effector frames and their tasks (none, one or several; j's
+            rows follow them in order).
         seed: joint name -> value (float, or list for multi-DOF joints) near the wanted
             assembly and working mode.
+        keyframe: an MJCF keyframe the seed starts from (``seed: {keyframe: NAME}``).
+        locked: joint name -> value: joints removed from the model at that value.
+        conversions: joint name -> a Gepetto conversion (``SPHERICAL``, ``UJOINT_XY``, ...,
+            ``FIXED``; see :mod:`pkmtorque.model_edit`).
+        rank_tol: relative tolerance on singular values for ranks (``None``: the default).
         frames: frames declared on links.
         limits: actuator name -> (lower, upper) bound [N·m] or [N].
         study: optional default path and load for reports (validated by ``studies``).
@@ -102,8 +135,13 @@ class MechanismSpec:
     model_file: Path
     loops: list[LoopSpec] = field(default_factory=list)
     actuated: list[str] = field(default_factory=list)
-    end_effector: EndEffectorSpec | None = None
+    end_effectors: tuple[EndEffectorSpec, ...] = ()
     seed: dict[str, Any] = field(default_factory=dict)
+    keyframe: str | None = None
+    locked: dict[str, Any] = field(default_factory=dict)
+    conversions: dict[str, str] = field(default_factory=dict)
+    rank_tol: float | None = None
+    parts: tuple[UrdfPart, ...] = ()
     frames: list[FrameDecl] = field(default_factory=list)
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     study: dict[str, Any] | None = None
@@ -112,6 +150,16 @@ class MechanismSpec:
     model_format: str = "urdf"
     lines: dict[str, int] = field(default_factory=dict)
     key_names: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def end_effector(self) -> EndEffectorSpec | None:
+        """The first end-effector, or ``None``."""
+        return self.end_effectors[0] if self.end_effectors else None
+
+    @property
+    def format_name(self) -> str:
+        """The spanning tree's format as messages name it: ``URDF`` or ``MJCF``."""
+        return self.model_format.upper()
 
     def shown_key(self, key: str) -> str:
         """The name under which ``key`` appears in messages: pkmtorque's own key, or, for a
@@ -159,6 +207,71 @@ class MechanismSpec:
     @property
     def _file(self) -> Path | str:
         return self.path if self.path is not None else "<mechanism>"
+
+
+def check_name(name: Any, key: str, what: str = "name") -> str:
+    """A non-empty name without control characters (a newline would split a message line).
+
+    Raises:
+        InputError: naming ``key``.
+    """
+    if isinstance(name, bool) or not isinstance(name, (str, int)) or str(name).strip() == "":
+        raise InputError(f"expected a {what}, got {name!r:.60}", key=key, value=name)
+    name = str(name)
+    if any(ord(c) < 32 or ord(c) == 127 for c in name):
+        raise InputError(
+            f"{what} {name!r:.60} holds a control character (newline, tab, ...)",
+            key=key,
+            value=name,
+        )
+    return name
+
+
+def parse_tasks(
+    frames: Any, task: Any, frame_key: str = "end_effector", task_key: str = "task"
+) -> tuple[EndEffectorSpec, ...]:
+    """End-effectors given in code or on a command line: frames and their task coordinates.
+
+    Args:
+        frames: one frame name, or a list of them.
+        task: the task coordinates: for one frame a list or a string (``"x,y,rz"``); for
+            several, one block per frame (a list of lists, or a string with the blocks
+            separated by ``;``: ``"x,y,z;x,y,z"``), or a single block that every frame
+            takes.
+        frame_key, task_key: the keys messages name.
+
+    Raises:
+        InputError: a bad frame name, a bad or duplicated coordinate, or a number of task
+            blocks that is neither one nor the number of frames.
+    """
+    names = [frames] if isinstance(frames, str) else frames
+    if not isinstance(names, (list, tuple)) or not names:
+        raise InputError(
+            f"expected a frame name or a list of them, got {frames!r:.60}", key=frame_key
+        )
+    names = [check_name(f, frame_key, "frame name") for f in names]
+    if len(set(names)) != len(names):
+        twice = next(f for f in names if names.count(f) > 1)
+        raise InputError(f"frame '{twice}' is given twice", key=frame_key, value=twice)
+    if isinstance(task, str):
+        blocks: list[Any] = [b for b in task.split(";")]
+    elif (
+        isinstance(task, (list, tuple)) and task and all(isinstance(b, (list, tuple)) for b in task)
+    ):
+        blocks = list(task)
+    else:
+        blocks = [task]
+    if len(blocks) == 1:
+        blocks = blocks * len(names)
+    if len(blocks) != len(names):
+        raise InputError(
+            f"{len(blocks)} task blocks for {len(names)} frames ({', '.join(names)}): give "
+            "one block per frame, separated by ';' (e.g. \"x,y,z;x,y,z\"), or one for all",
+            key=task_key,
+        )
+    return tuple(
+        EndEffectorSpec(frame=f, task=parse_task(b, task_key)) for f, b in zip(names, blocks)
+    )
 
 
 def parse_task(task: Any, where: str = "task") -> tuple[str, ...]:

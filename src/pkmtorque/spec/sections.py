@@ -11,7 +11,15 @@ import math
 from typing import Any
 
 from ..errors import InputError, format_choices
-from .schema import LOOP_TYPES, EndEffectorSpec, FrameDecl, LoopSpec, MechanismSpec, parse_task
+from .schema import (
+    LOOP_TYPES,
+    EndEffectorSpec,
+    FrameDecl,
+    LoopSpec,
+    MechanismSpec,
+    check_name,
+    parse_task,
+)
 
 __all__ = [
     "FRAME_KEYS",
@@ -22,6 +30,8 @@ __all__ = [
     "parse_actuated",
     "parse_end_effector",
     "parse_seed",
+    "parse_locked",
+    "parse_rank_tol",
     "parse_limits",
     "parse_study",
     "as_name",
@@ -39,10 +49,22 @@ END_EFFECTOR_KEYS = ("frame", "task")
 
 # ---------------------------------------------------------------- values
 def as_float(spec: MechanismSpec, key: str, value: Any) -> float:
-    """A finite number, or an error at ``key``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise spec.error(key, f"expected a finite number, got {value!r}", value=value)
-    return float(value)
+    """A finite number, or an error at ``key`` (an integer too large for a float too)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise spec.error(key, f"expected a finite number, got {_short(value)}", value=value)
+    try:
+        out = float(value)
+    except OverflowError:
+        out = math.inf
+    if not math.isfinite(out):
+        raise spec.error(key, f"expected a finite number, got {_short(value)}", value=value)
+    return out
+
+
+def _short(value: Any, limit: int = 40) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a 400-digit number stays readable)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[: limit - 3]}..."
 
 
 def as_vec3(spec: MechanismSpec, key: str, value: Any) -> tuple[float, float, float]:
@@ -54,10 +76,14 @@ def as_vec3(spec: MechanismSpec, key: str, value: Any) -> tuple[float, float, fl
 
 
 def as_name(spec: MechanismSpec, key: str, value: Any) -> str:
-    """A non-empty name (a string, or an integer taken as one), or an error at ``key``."""
+    """A non-empty name (a string, or an integer taken as one) without control characters,
+    or an error at ``key``."""
     if not isinstance(value, (str, int)) or isinstance(value, bool) or str(value) == "":
-        raise spec.error(key, f"expected a name, got {value!r}", value=value)
-    return str(value)
+        raise spec.error(key, f"expected a name, got {_short(value)}", value=value)
+    try:
+        return check_name(value, key)
+    except InputError as exc:
+        raise spec.error(key, exc.detail, value=value) from None
 
 
 def _known_keys(spec: MechanismSpec, key: str, item: dict, valid: tuple[str, ...]) -> None:
@@ -157,38 +183,95 @@ def parse_actuated(spec: MechanismSpec, raw: Any) -> list[str]:
 
 
 # ---------------------------------------------------------------- end_effector
-def parse_end_effector(spec: MechanismSpec, raw: Any) -> EndEffectorSpec | None:
-    """``end_effector:``, a mapping ``{frame, task}``, or ``None`` when absent."""
+def parse_end_effector(spec: MechanismSpec, raw: Any) -> tuple[EndEffectorSpec, ...]:
+    """``end_effector:``, a mapping ``{frame, task}`` or a list of them (several frames: j's
+    rows follow them in order); ``()`` when absent."""
     if raw is None:
-        return None
-    if not isinstance(raw, dict):
-        raise spec.error("end_effector", "expected a mapping {frame, task}")
-    _known_keys(spec, "end_effector", raw, END_EFFECTOR_KEYS)
+        return ()
+    if isinstance(raw, dict):
+        return (_end_effector(spec, "end_effector", raw),)
+    if not isinstance(raw, list) or not raw:
+        raise spec.error("end_effector", "expected a mapping {frame, task} or a list of them")
+    out: list[EndEffectorSpec] = []
+    for k, item in enumerate(raw):
+        key = f"end_effector[{k}]"
+        if not isinstance(item, dict):
+            raise spec.error(key, "expected a mapping {frame, task}")
+        ee = _end_effector(spec, key, item)
+        if any(e.frame == ee.frame for e in out):
+            raise spec.error(f"{key}.frame", f"frame '{ee.frame}' is listed twice", value=ee.frame)
+        out.append(ee)
+    return tuple(out)
+
+
+def _end_effector(spec: MechanismSpec, key: str, raw: dict) -> EndEffectorSpec:
+    _known_keys(spec, key, raw, END_EFFECTOR_KEYS)
     if "frame" not in raw or "task" not in raw:
-        raise spec.error("end_effector", "needs both 'frame' and 'task'")
+        raise spec.error(key, "needs both 'frame' and 'task'")
     try:
-        task = parse_task(raw["task"], "end_effector.task")
+        task = parse_task(raw["task"], f"{key}.task")
     except InputError as exc:
-        raise spec.error(
-            "end_effector.task", exc.detail, value=exc.value, valid=exc.valid
-        ) from None
-    return EndEffectorSpec(frame=as_name(spec, "end_effector.frame", raw["frame"]), task=task)
+        raise spec.error(f"{key}.task", exc.detail, value=exc.value, valid=exc.valid) from None
+    return EndEffectorSpec(frame=as_name(spec, f"{key}.frame", raw["frame"]), task=task)
 
 
 # ---------------------------------------------------------------- seed
-def parse_seed(spec: MechanismSpec, raw: Any) -> dict[str, Any]:
-    """``seed:``, joint name -> a number, or a list of numbers for a multi-DOF joint."""
+def parse_seed(spec: MechanismSpec, raw: Any) -> tuple[dict[str, Any], str | None]:
+    """``seed:``, joint name -> a number, or a list of numbers for a multi-DOF joint; the key
+    ``keyframe`` names an MJCF keyframe the other joints' values start from.
+
+    Returns:
+        The joint values and the keyframe (``None`` when not given).
+    """
     raw = raw or {}
     if not isinstance(raw, dict):
         raise spec.error("seed", "expected a mapping joint -> value")
     seed: dict[str, Any] = {}
+    keyframe = None
     for joint, value in raw.items():
         key = f"seed.{joint}"
-        if isinstance(value, list):
-            seed[str(joint)] = [as_float(spec, key, v) for v in value]
+        if joint == "keyframe":
+            keyframe = as_name(spec, key, value)
+        elif isinstance(value, list):
+            seed[as_name(spec, key, joint)] = [
+                as_float(spec, f"{key}[{k}]", v) for k, v in enumerate(value)
+            ]
         else:
-            seed[str(joint)] = as_float(spec, key, value)
-    return seed
+            seed[as_name(spec, key, joint)] = as_float(spec, key, value)
+    return seed, keyframe
+
+
+# ---------------------------------------------------------------- locked
+def parse_locked(spec: MechanismSpec, raw: Any) -> dict[str, Any]:
+    """``locked:``, joint name -> the value it is locked at (a number; a list for a
+    multi-DOF joint): the joints are removed from the model."""
+    raw = raw if raw is not None else {}
+    if not isinstance(raw, dict):
+        raise spec.error("locked", "expected a mapping joint -> value, e.g. {panda_joint3: 0}")
+    out: dict[str, Any] = {}
+    for joint, value in raw.items():
+        key = f"locked.{joint}"
+        name = as_name(spec, key, joint)
+        if isinstance(value, list):
+            out[name] = [as_float(spec, f"{key}[{k}]", v) for k, v in enumerate(value)]
+        else:
+            out[name] = as_float(spec, key, value)
+    return out
+
+
+# ---------------------------------------------------------------- rank_tol
+def parse_rank_tol(spec: MechanismSpec, raw: Any) -> float | None:
+    """``rank_tol:``, the relative tolerance on singular values for ranks, in (0, 0.1]."""
+    if raw is None:
+        return None
+    tol = as_float(spec, "rank_tol", raw)
+    if not 0 < tol <= 0.1:
+        raise spec.error(
+            "rank_tol",
+            f"expected a relative tolerance in (0, 0.1], got {tol:g} (the default is 1e-9)",
+            value=tol,
+        )
+    return tol
 
 
 # ---------------------------------------------------------------- limits
