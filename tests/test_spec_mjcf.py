@@ -51,9 +51,11 @@ def test_mjcf_2rrr_structure(rrr2_connect):
     assert decl["D_a"].parent == "bar" and decl["D_b"].parent == "fore_r"
     np.testing.assert_allclose(decl["D_a"].xyz, [0.15, 0, 0], atol=1e-15)
     np.testing.assert_allclose(decl["D_b"].xyz, [0.2, 0, 0], atol=1e-11)
-    # the seed is qpos0, where the loop is closed already
-    seed = mech.q_from_mapping(mech.spec.seed)
-    assert np.abs(mech.loop_residual(seed)).max() < 1e-11
+    # the seed is qpos0 (the joints' ref values), where the loop is closed already
+    qpos0 = mech.model.referenceConfigurations["qpos0"]
+    np.testing.assert_array_equal(mech.q_seed, qpos0)
+    assert mech.q_mapping(qpos0)["A"] == pytest.approx(0.6747384370054431, abs=1e-15)
+    assert np.abs(mech.loop_residual(mech.q_seed)).max() < 1e-11
 
 
 def test_mjcf_2rrr_j_equals_urdf_j(rrr2_connect, rrr2_urdf):
@@ -375,3 +377,145 @@ def test_mjcf_jointless_root_placement_is_applied(tmp_path):
     for name, m in placements[0].items():
         np.testing.assert_allclose(m, placements[1][name], atol=1e-12, err_msg=name)
     np.testing.assert_allclose(placements[0]["root"][:3, 3], [0.5, 0.2, 0.1], atol=1e-12)
+
+
+# ---------------------------------------------------------------- ranges, keyframes, seeds
+RANGES = """<mujoco model="ranges">
+  <compiler angle="{angle}"/>
+  <worldbody>
+    <body name="root">
+      <body name="a">
+        <joint name="h" type="hinge" axis="0 0 1" ref="{ref}" range="{lo} {hi}" limited="true"/>
+        <geom type="capsule" size="0.01" fromto="0 0 0 1 0 0"/>
+        <body name="b" pos="1 0 0">
+          <joint name="s" type="slide" axis="1 0 0" ref="0.2" range="-0.1 0.3" limited="true"/>
+          <geom type="sphere" size="0.02"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+@pytest.mark.parametrize(
+    "angle,ref,lo,hi,scale",
+    [("radian", 0.5, -1, 1, 1.0), ("degree", 30, 20, 40, np.pi / 180), ("radian", 0, -2, 2, 1.0)],
+)
+def test_mjcf_ranges_are_the_files_whatever_ref_says(tmp_path, angle, ref, lo, hi, scale):
+    """Pinocchio 4.1 shifts a range by -ref; the model keeps the file's range, in radians."""
+    from pkmtorque.spec.mjcf import build_mjcf_tree
+
+    path = tmp_path / "r.xml"
+    path.write_text(RANGES.format(angle=angle, ref=ref, lo=lo, hi=hi))
+    raw = pin.buildModelFromMJCF(str(path))
+    model = build_mjcf_tree(path)
+    h, s = model.joints[model.getJointId("h")].idx_q, model.joints[model.getJointId("s")].idx_q
+    assert model.lowerPositionLimit[h] == pytest.approx(lo * scale, abs=1e-12)
+    assert model.upperPositionLimit[h] == pytest.approx(hi * scale, abs=1e-12)
+    assert (model.lowerPositionLimit[s], model.upperPositionLimit[s]) == pytest.approx((-0.1, 0.3))
+    # what Pinocchio's parser alone gives (the slide's range shifted by -ref, and converted as
+    # an angle under angle="degree"), and the configuration units it keeps
+    assert raw.lowerPositionLimit[s] == pytest.approx(-0.1 * scale - 0.2)
+    assert raw.referenceConfigurations["qpos0"][s] == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("angle,scale", [("radian", 1.0), ("degree", np.pi / 180)])
+def test_mjcf_ranges_from_defaults(tmp_path, angle, scale):
+    from pkmtorque.spec.mjcf import build_mjcf_tree
+
+    text = RANGES.format(angle=angle, ref=30 if scale < 1 else 0.5, lo=0, hi=0)
+    text = text.replace(' range="0 0"', "").replace(' range="-0.1 0.3"', ' class="sl"')
+    text = text.replace(
+        "  <worldbody>",
+        '  <default>\n    <joint range="20 40"/>\n'
+        '    <default class="sl"><joint range="-0.1 0.3"/></default>\n  </default>\n'
+        "  <worldbody>",
+    )
+    path = tmp_path / "d.xml"
+    path.write_text(text)
+    model = build_mjcf_tree(path)
+    h, s = model.joints[model.getJointId("h")].idx_q, model.joints[model.getJointId("s")].idx_q
+    assert model.lowerPositionLimit[h] == pytest.approx(20 * scale, abs=1e-12)
+    assert model.upperPositionLimit[h] == pytest.approx(40 * scale, abs=1e-12)
+    assert (model.lowerPositionLimit[s], model.upperPositionLimit[s]) == pytest.approx((-0.1, 0.3))
+
+
+def test_mjcf_legal_poses_within_a_range_with_ref(tmp_path):
+    # A's range [0.6, 0.8] holds its ref 0.6747; Pinocchio alone makes it [-0.075, 0.125]
+    path = _edit(tmp_path, '<joint name="A" ref=', '<joint name="A" range="0.6 0.8" ref=')
+    mech = pk.load(path, end_effector="tool", task="x,y,rz")
+    lim = {x.name: x for x in mech.joint_limits}["A"]
+    assert (lim.lower, lim.upper) == pytest.approx((0.6, 0.8))
+    q = mech.ik([0.075, 0.25, 0.0])
+    assert 0.6 <= mech.q_mapping(q)["A"] <= 0.8
+    with pytest.raises(pk.KinematicsError, match=r"beyond its limits \[0.6, 0.8\] \(MJCF\)"):
+        mech.ik([0.05, 0.3, 0.0])  # needs A = 0.935
+
+
+def test_mjcf_default_pose_outside_a_range_is_refused(tmp_path):
+    path = _edit(tmp_path, '<joint name="A" ref=', '<joint name="A" range="0 0.5" ref=')
+    with pytest.raises(pk.InputError) as err:
+        pk.load(path, end_effector="tool", task="x,y,rz")
+    msg = str(err.value)
+    assert err.value.key == "seed.A" and "(MJCF)" in msg and "URDF" not in msg
+    assert "joint 'A' = 0.674738 is beyond its limits [0, 0.5]" in msg
+
+
+def _with_keyframes(tmp_path: Path) -> Path:
+    text = (MJCF / "2rrr_connect.xml").read_text()
+    keys = (
+        "  <keyframe>\n"
+        '    <key name="home" qpos="0.70 1.75 -2.45 2.45 -1.80"/>\n'
+        '    <key name="wide" qpos="0.5 2.0 -2.3 2.6 -2.0"/>\n'
+        "  </keyframe>\n</mujoco>"
+    )
+    path = tmp_path / "keys.xml"
+    path.write_text(text.replace("</mujoco>", keys))
+    return path
+
+
+def test_mjcf_keyframe_as_seed(tmp_path, rrr2_connect):
+    path = _with_keyframes(tmp_path)
+    mech = pk.load(path, end_effector="tool", task="x,y,rz", seed={"keyframe": "home"})
+    np.testing.assert_allclose(mech.q_seed, [0.70, 1.75, -2.45, 2.45, -1.80])
+    assert np.abs(mech.loop_residual(mech.q0)).max() < 1e-10
+    # the same working mode as the file's own pose: the same assembly
+    np.testing.assert_allclose(mech.q0, rrr2_connect.q0, atol=0.05)
+    # a joint value over the keyframe
+    mech2 = pk.load(path, end_effector="tool", task="x,y,rz", seed={"keyframe": "home", "C": -2.4})
+    assert mech2.q_seed[2] == pytest.approx(-2.4) and mech2.q_seed[0] == pytest.approx(0.70)
+    # named in a pkmtorque YAML around the MJCF
+    spec = tmp_path / "m.yaml"
+    spec.write_text(
+        "mjcf: keys.xml\nactuated: [A, E, B, F]\nseed: {keyframe: wide}\n"
+        "frames: [{name: bar_end, parent: bar, xyz: [0.15, 0, 0]}]\n"
+        "loops: [{name: D, frames: [bar_end, fore_r_tip]}]\n"
+        "end_effector: {frame: tool, task: [x, y, rz]}\n"
+    )
+    mech3 = pk.load(spec)
+    np.testing.assert_allclose(mech3.q_seed, [0.5, 2.0, -2.3, 2.6, -2.0])
+
+
+def test_mjcf_unknown_keyframe(tmp_path):
+    path = _with_keyframes(tmp_path)
+    with pytest.raises(NameNotFound) as err:
+        pk.load(path, end_effector="tool", task="x,y,rz", seed={"keyframe": "hom"})
+    assert err.value.valid == ["home", "wide"] and err.value.key == "seed.keyframe"
+    spec = tmp_path / "m.yaml"
+    spec.write_text("mjcf: keys.xml\nactuated: [A, E, B, F]\nseed:\n  keyframe: nope\n")
+    with pytest.raises(NameNotFound) as err:
+        pk.load(spec)
+    assert str(err.value).startswith(f"{spec}:4: seed.keyframe: unknown keyframe 'nope'")
+    with pytest.raises(pk.InputError, match="the model has no keyframes"):
+        pk.load("2rrr", seed={"keyframe": "home"})
+
+
+def test_mjcf_keyframe_on_the_command_line(tmp_path, capsys):
+    path = _with_keyframes(tmp_path)
+    code, out, err = _run(
+        capsys, "info", path, "--end-effector", "tool", "--task", "x,y,rz", "--keyframe", "wide"
+    )
+    assert code == 0 and "mobility" in out and err == ""
+    code, out, err = _run(capsys, "info", path, "--keyframe", "nope")
+    assert code == 2 and "unknown keyframe 'nope' (valid: home, wide)" in err

@@ -152,7 +152,12 @@ def test_unknown_top_level_key_fields(tmp_path):
             "'package://nopkg/x.urdf' not found",
         ),
         (
-            {"urdf": [{"file": "2rrr.urdf", "prefix": "a_"}, {"file": "2rrr.urdf", "prefix": "a_"}]},
+            {
+                "urdf": [
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                ]
+            },
             "urdf[1].prefix",
             "prefix 'a_' is used by an earlier part",
         ),

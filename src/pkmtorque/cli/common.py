@@ -31,7 +31,7 @@ __all__ = [
 
 
 def add_mechanism_args(p: argparse.ArgumentParser) -> None:
-    """MECH plus the end-effector overrides every command takes."""
+    """MECH plus the end-effector, seed and tolerance overrides every command takes."""
     p.add_argument(
         "mech",
         metavar="MECH",
@@ -39,21 +39,83 @@ def add_mechanism_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--end-effector",
-        metavar="FRAME",
-        help="end-effector frame, where the file names none (or to override it)",
+        metavar="FRAME[,FRAME...]",
+        help="end-effector frame, where the file names none (or to override it); several "
+        "frames separated by commas (j's rows follow them in order)",
     )
     p.add_argument(
-        "--task", metavar="COORDS", help="task coordinates for --end-effector, e.g. y,z or x,y,rz"
+        "--task",
+        metavar="COORDS",
+        help="task coordinates for --end-effector, e.g. y,z or x,y,rz; for several frames one "
+        'block per frame separated by ";" (e.g. "x,y,z;x,y,z"), or one block for all',
     )
+    p.add_argument(
+        "--seed-joint",
+        metavar="JOINT=VALUE",
+        action="append",
+        help="seed value of a joint, over the file's seed (repeat the option for several "
+        "joints; a multi-DOF joint takes comma-separated values)",
+    )
+    p.add_argument("--keyframe", metavar="NAME", help="start the seed from this MJCF keyframe")
+    p.add_argument(
+        "--rank-tol",
+        metavar="TOL",
+        type=float,
+        help="relative rank tolerance for mobility and idle motions (default 1e-9, or the "
+        "file's rank_tol); a near-idle motion of a smaller size counts as idle",
+    )
+
+
+def _seed_option(items: list[str] | None, keyframe: str | None) -> dict[str, Any] | None:
+    """``--seed-joint JOINT=VALUE`` (repeated) and ``--keyframe NAME`` as ``load``'s
+    ``seed=``."""
+    if not items and keyframe is None:
+        return None
+    seed: dict[str, Any] = {}
+    for item in items or []:
+        name, eq, text = str(item).partition("=")
+        if not eq or not name.strip():
+            raise InputError(f"--seed-joint: expected JOINT=VALUE, got '{item}'")
+        vals = parse_vector(text, f"--seed-joint {name.strip()}")
+        seed[name.strip()] = float(vals[0]) if vals.size == 1 else [float(v) for v in vals]
+    if keyframe is not None:
+        if not str(keyframe).strip():
+            raise InputError("--keyframe: empty value")
+        seed["keyframe"] = keyframe
+    return seed
 
 
 def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
+    """The mechanism an ``add_mechanism_args`` command names; pkmtorque's warnings (e.g. a
+    Gepetto file's ignored joint names) go to standard error, one line each."""
+    import warnings
+
+    from ..errors import PkmWarning
     from ..mechanism import load
 
     for option, value in (("--end-effector", args.end_effector), ("--task", args.task)):
         if value is not None and not str(value).strip():
             raise InputError(f"{option}: empty value")
-    mech = load(args.mech, end_effector=args.end_effector, task=args.task)
+    frames = args.end_effector
+    if frames is not None and "," in frames:
+        frames = [f.strip() for f in frames.split(",")]
+        if not all(frames):
+            raise InputError(f"--end-effector: empty frame name in '{args.end_effector}'")
+    seed = _seed_option(getattr(args, "seed_joint", None), getattr(args, "keyframe", None))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PkmWarning)
+        mech = load(
+            args.mech,
+            end_effector=frames,
+            task=args.task,
+            seed=seed,
+            rank_tol=getattr(args, "rank_tol", None),
+        )
+    for w in caught:
+        if issubclass(w.category, PkmWarning):
+            print(f"warning: {w.message}", file=sys.stderr)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if need_ee and mech.end_effector is None:
         raise InputError(
             f"{args.mech}: the file names no end-effector: give --end-effector FRAME --task COORDS"

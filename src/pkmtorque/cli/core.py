@@ -128,9 +128,15 @@ def cmd_info(args) -> int:
         ["dof", "-" if info["dof"] is None else info["dof"]],
         ["actuated", ", ".join(info["actuated"])],
         ["redundancy", "-" if info["redundancy"] is None else info["redundancy"]],
-        ["end-effector", info["end_effector"] or "none (give --end-effector FRAME --task ...)"],
+        [
+            "end-effector",
+            ", ".join(info["end_effectors"]) or "none (give --end-effector FRAME --task ...)",
+        ],
         ["task", ", ".join(info["task"]) or "-"],
     ]
+    if info["near_idle"]:
+        sizes = ", ".join(f"{v:.2g}" for v in info["near_idle"])
+        rows.append(["near-idle", f"{sizes} (relative; idle with --rank-tol above)"])
     if info["limits"]:
         rows.append(
             ["limits", ", ".join(f"{a} [{lo:g}, {hi:g}]" for a, (lo, hi) in info["limits"].items())]

@@ -215,7 +215,7 @@ class _Reader:
                     f"the URDF does not have, ignored as Gepetto's loader ignores them: "
                     f"{', '.join(ignored)}"
                 ),
-                stacklevel=4,
+                stacklevel=5,  # the caller of pkmtorque.load
             )
         return out
 

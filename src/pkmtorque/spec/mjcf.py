@@ -20,7 +20,14 @@ checks are read here from the XML itself, with line numbers:
 Equalities with ``active="false"`` are skipped; ``joint``, ``tendon``, ``flex`` and
 ``distance`` equalities are refused. No end-effector is read from the file: name a site (or a
 body) with ``end_effector=``/``task=`` (``--end-effector SITE --task ...``). The seed is
-``qpos0``, so draw the XML in the wanted working mode.
+``qpos0`` (the joints' ``ref`` values), so draw the XML in the wanted working mode, or a
+``<keyframe><key name=...>`` named by ``seed={"keyframe": NAME}`` (``--keyframe NAME``);
+either is checked against the joints' ranges like any seed.
+
+Joint ranges are the file's, in its units, whatever ``ref`` says: Pinocchio 4.1 shifts a
+hinge's or slide's range by ``-ref`` while configurations stay in MuJoCo's units (qpos, as
+keyframes give them), which would refuse legal poses, and under ``angle="degree"`` converts
+slide ranges as angles; both are undone here.
 
 Pinocchio 4.1's MJCF parser keeps only the first body under ``<worldbody>`` (the others
 vanish with their joints): detected, and refused with the fix (wrap the top-level bodies in
@@ -40,7 +47,7 @@ from xml.parsers import expat
 import numpy as np
 import pinocchio as pin
 
-from ..configuration import config_to_mapping, joint_names
+from ..configuration import joint_names
 from ..errors import MechanismFileError, NameNotFound
 from .schema import FrameDecl, LoopSpec, MechanismSpec
 
@@ -140,9 +147,9 @@ class _Xml:
         elif el.get("axisangle") is not None:
             ax, ay, az, ang = self.numbers(el, "axisangle", 4)
             axis = np.array([ax, ay, az])
-            rot = pin.AngleAxis(self._angle(ang), axis / np.linalg.norm(axis)).matrix()
+            rot = pin.AngleAxis(self.angle(ang), axis / np.linalg.norm(axis)).matrix()
         elif el.get("euler") is not None:
-            angles = [self._angle(a) for a in self.numbers(el, "euler", 3)]
+            angles = [self.angle(a) for a in self.numbers(el, "euler", 3)]
             rot = np.eye(3)
             seq = self.eulerseq
             for ax, ang in zip(seq, angles):
@@ -161,7 +168,8 @@ class _Xml:
             ).toRotationMatrix()
         return pin.SE3(rot, pos)
 
-    def _angle(self, value: float) -> float:
+    def angle(self, value: float) -> float:
+        """An angle of the file in radians (``<compiler angle=...>``)."""
         return math.radians(value) if self.degrees else float(value)
 
 
@@ -309,6 +317,7 @@ def _build(path: str | Path) -> tuple[_Xml, pin.Model]:
     _check_rotations(xml, model)
     _place_root(xml, model)
     _restore_sites(xml, model)
+    _unshift_ranges(xml, model)
     for f in model.frames:
         if not (np.all(np.isfinite(f.placement.homogeneous))):
             raise MechanismFileError(
@@ -317,6 +326,43 @@ def _build(path: str | Path) -> tuple[_Xml, pin.Model]:
                 "NaN placement; refusing the broken model",
             )
     return xml, model
+
+
+def _unshift_ranges(xml: _Xml, model: pin.Model) -> None:
+    """Give every hinge and slide the range the file means (its units, whatever ``ref``).
+
+    Pinocchio 4.1 subtracts ``ref`` from a range written on the joint (not from one that
+    comes from ``<default>``), and under ``<compiler angle="degree">`` converts a slide's
+    range (a length) as if it were an angle. A joint whose ``range`` is written on it gets
+    that range (in radians for a hinge; none with ``limited="false"``); a joint whose range
+    comes from ``<default>`` gets Pinocchio's, a slide's converted back.
+    """
+    lower, upper = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
+    explicit = {}
+    for el in xml.worldbody.iter("joint"):
+        name, rng = el.get("name"), el.get("range")
+        if name and rng and model.existJointName(name):
+            limited = el.get("limited", "auto").strip().lower() != "false"
+            explicit[name] = (el.get("type", "hinge"), xml.numbers(el, "range", 2), limited)
+    for jid in range(1, model.njoints):
+        jm = model.joints[jid]
+        i = jm.idx_q
+        if jm.nq != 1 or jm.nv != 1 or not abs(lower[i]) < 1e300:
+            continue
+        slide = jm.shortname().startswith("JointModelP")
+        name = model.names[jid]
+        if name in explicit:
+            kind, (lo, hi), limited = explicit[name]
+            if kind != "slide":
+                lo, hi = xml.angle(lo), xml.angle(hi)
+            if not limited:
+                lo, hi = -np.finfo(float).max, np.finfo(float).max
+        else:
+            lo, hi = lower[i], upper[i]
+            if slide and xml.degrees:
+                lo, hi = math.degrees(lo), math.degrees(hi)
+        lower[i], upper[i] = lo, hi
+    model.lowerPositionLimit, model.upperPositionLimit = lower, upper
 
 
 def build_mjcf_tree(path: str | Path) -> pin.Model:
@@ -550,7 +596,8 @@ def read_mjcf(path: str | Path) -> MechanismSpec:
     Returns:
         A spec with one loop per active ``connect``/``weld`` (named after the element's
         ``name``, else ``connect1``, ``weld2``, ...), the frames those loops need, the joints
-        of ``<actuator>`` in document order, no end-effector, and ``qpos0`` as seed.
+        of ``<actuator>`` in document order, no end-effector, and no seed values (the model's
+        ``qpos0``, or a keyframe, is the base of the seed).
 
     Raises:
         MechanismFileError: malformed XML (with its line), an unsupported element, no
@@ -569,7 +616,6 @@ def read_mjcf(path: str | Path) -> MechanismSpec:
         loops=loops,
         actuated=actuated,
         frames=builder.frames,
-        seed=config_to_mapping(model, builder.q0),
         path=path,
         model_format="mjcf",
         lines=keys.lines,
