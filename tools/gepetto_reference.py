@@ -14,8 +14,8 @@ on the same constraints, where that converges.
 Usage (not part of the test suite: it needs Gepetto's code)::
 
     pip download --no-deps toolbox-parallel-robots && unzip toolbox_parallel_robots-*.whl -d TPR
-    python tools/gepetto_reference.py CHECKOUT TPR > reference.json  # then wrap it as the
-    # tests' tests/data/example-parallel-robots/gepetto_reference.json (under "robots")
+    python tools/gepetto_reference.py CHECKOUT TPR \\
+        > tests/data/example-parallel-robots/gepetto_reference.json
 
 Gepetto's modules import casadi and qpsolvers at import time; neither is used here, so they
 are stubbed. Its ``RobotWrapper`` geometry is replaced by empty geometry models (meshes do
@@ -32,6 +32,15 @@ import types
 from pathlib import Path
 
 import numpy as np
+
+ABOUT = (
+    "Gepetto's own loader (completeRobotLoader, fixed base) on example-parallel-robots commit "
+    "52e64b31c2ef122feffa571b78134d4529f9050a, with Pinocchio 4.1.0 and toolbox-parallel-robots "
+    "1.2.0, measured by tools/gepetto_reference.py: mounted = Gepetto's closedLoopMountProximal "
+    "from neutral closed the loops; closed = the loops are closed at the configuration measured "
+    "(the proximal mount's, else a Gauss-Newton one); mobility = nv - rank of Pinocchio's "
+    "constraint Jacobian there (relative tolerance 1e-9)."
+)
 
 
 def _stub_imports(tpr: Path, checkout: Path):
@@ -154,7 +163,7 @@ def main(checkout: str, tpr: str) -> None:
             "mobility": model.nv - rank,
             "joints": list(model.names[1:]),
         }
-    json.dump(out, sys.stdout, indent=1)
+    json.dump({"_about": ABOUT, "robots": out}, sys.stdout, indent=1)
     sys.stdout.write("\n")
 
 
