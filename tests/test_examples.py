@@ -17,6 +17,7 @@ EXPECT = {
     "stewart8.py": ["Plucker", "minmax", "minnorm"],
     "delta4.py": ["idle", "minmax", "minnorm"],
     "dual_arm.py": ["minmax", "minnorm", "left"],
+    "dual_panda.py": ["minmax", "minnorm", "locked: l_panda_joint3", "mobility 6"],
 }
 
 
@@ -33,3 +34,25 @@ def test_example_runs(name):
     assert "Traceback" not in res.stderr
     for word in EXPECT[name]:
         assert word in res.stdout, f"{name}: '{word}' not in its output"
+
+
+def test_dual_panda_writes_a_small_viewer_page(tmp_path):
+    page = tmp_path / "dual_panda.html"
+    res = subprocess.run(
+        [sys.executable, str(EXAMPLES / "dual_panda.py"), "--html", str(page)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "viewer page:" in res.stdout
+    # the arms' meshes are on the page (it outweighs the skeleton-only page of the same
+    # mechanism by their collision STLs), and it stays small (the visual COLLADA meshes
+    # would make it 29 MB)
+    import pkmtorque as pk
+    from pkmtorque import viz
+
+    mech = pk.load("dual_panda")
+    skeleton = viz.export_html(mech, mech.q0, tmp_path / "skeleton.html")
+    assert page.stat().st_size - skeleton.stat().st_size > 0.2e6
+    assert page.stat().st_size < 4e6

@@ -7,6 +7,9 @@
 - :mod:`.gepetto`: Gepetto's ``robot.yaml`` (example-parallel-robots).
 - :mod:`.mjcf`: MJCF with ``<equality>`` loop closures (parsed through Pinocchio).
 - :mod:`.bundled`: the bundled mechanisms and bare names such as ``2rrr``.
+- :mod:`.urdf`: a URDF checked as XML before Pinocchio reads it; :mod:`.compose`: several
+  URDFs composed into one (``urdf:`` as a list of parts), :mod:`.packages`: ``package://``
+  URLs; :mod:`.xmltree`: XML with lines, native parsers' standard error captured.
 
 :func:`read_any` looks at a file and picks the reader. Nothing here builds a mechanism:
 :mod:`pkmtorque.model` turns a spec into a Pinocchio model.
@@ -18,6 +21,7 @@ from pathlib import Path
 
 from ..errors import MechanismFileError
 from .bundled import bundled_dir, bundled_names, resolve_path
+from .compose import Composition, compose_urdf
 from .gepetto import parse_gepetto
 from .mjcf import build_mjcf_tree, read_mjcf
 from .parse import load_spec, parse_spec
@@ -28,8 +32,10 @@ from .schema import (
     FrameDecl,
     LoopSpec,
     MechanismSpec,
+    UrdfPart,
     parse_task,
 )
+from .urdf import UrdfTree, read_urdf
 from .yaml_io import line_map, read_yaml
 
 __all__ = [
@@ -38,6 +44,7 @@ __all__ = [
     "LoopSpec",
     "FrameDecl",
     "EndEffectorSpec",
+    "UrdfPart",
     "TASK_COORDINATES",
     "LOOP_TYPES",
     "parse_task",
@@ -51,6 +58,10 @@ __all__ = [
     "bundled_dir",
     "bundled_names",
     "resolve_path",
+    "compose_urdf",
+    "Composition",
+    "read_urdf",
+    "UrdfTree",
 ]
 
 #: file suffixes read as YAML (pkmtorque's format, or Gepetto's) and as MJCF
