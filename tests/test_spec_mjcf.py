@@ -459,7 +459,7 @@ def test_mjcf_default_pose_outside_a_range_is_refused(tmp_path):
         pk.load(path, end_effector="tool", task="x,y,rz")
     msg = str(err.value)
     assert err.value.key == "seed.A" and "(MJCF)" in msg and "URDF" not in msg
-    assert "joint 'A' = 0.674738 is beyond its limits [0, 0.5]" in msg
+    assert "seed value 0.674738 of joint 'A' is beyond its limits [0, 0.5]" in msg
 
 
 def _with_keyframes(tmp_path: Path) -> Path:

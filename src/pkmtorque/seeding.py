@@ -127,11 +127,8 @@ def first_violation(q: np.ndarray, limits: list[JointLimit]) -> JointLimit | Non
     return None
 
 
-def _limits_text(lim: JointLimit, value: float, source: str) -> str:
-    return (
-        f"joint '{lim.name}' = {value:.6g} is beyond its limits "
-        f"[{lim.lower:.6g}, {lim.upper:.6g}] ({source})"
-    )
+def _limits_text(lim: JointLimit, source: str) -> str:
+    return f"beyond its limits [{lim.lower:.6g}, {lim.upper:.6g}] ({source})"
 
 
 def check_seed(
@@ -143,7 +140,9 @@ def check_seed(
     bad = first_violation(q, limits)
     if bad is None:
         return q, None, ""
-    return q, bad, f"the seed puts {_limits_text(bad, q[bad.iq], source)}"
+    return q, bad, (
+        f"seed value {q[bad.iq]:.6g} of joint '{bad.name}' is {_limits_text(bad, source)}"
+    )
 
 
 def settle(mech: Mechanism, q_seed: np.ndarray, q: np.ndarray, source: str) -> np.ndarray:
@@ -175,8 +174,9 @@ def settle(mech: Mechanism, q_seed: np.ndarray, q: np.ndarray, source: str) -> n
         if first_violation(within, limits) is None:
             return within
     raise AssemblyError(
-        f"the loops close from the seed only with {_limits_text(bad, value, source)}: move "
-        f"the seed (seed: {{{bad.name}: ...}}) nearer an assembly inside the limits",
+        f"the loops close from the seed only with joint '{bad.name}' = {value:.6g}, "
+        f"{_limits_text(bad, source)}: move the seed (seed: {{{bad.name}: ...}}) nearer an "
+        "assembly inside the limits",
         residual=max(bad.lower - value, value - bad.upper),
         location=mech.name,
     )
