@@ -7,24 +7,79 @@ Every check raises an :class:`~pkmtorque.errors.InputError` whose ``key`` names 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .configuration import check_configuration
+from .actuation import square_rows
+from .configuration import check_configuration, joint_id
 from .errors import InputError, ShapeError
+from .loops import LoopConstraint
 from .model import config_from_mapping
 from .spec import TASK_COORDINATES, EndEffectorSpec, MechanismSpec
 from .spec.schema import parse_tasks
 
 __all__ = [
+    "Locator",
+    "square_system_rows",
+    "actuator_joints",
     "end_effector_specs",
     "chosen_end_effectors",
     "check_rank_tol",
     "seed_array",
     "dof_names",
 ]
+
+
+class Locator:
+    """Where an error about a key of a mechanism's description is: the file's line, or, for
+    an end-effector or task given by the caller (``overridden``), the parameter and the
+    mechanism's name."""
+
+    def __init__(self, spec: MechanismSpec | None, name: str, overridden: bool):
+        self.spec, self.name, self.overridden = spec, name, overridden
+
+    def _given(self, key: str) -> bool:
+        return key.startswith("end_effector") and self.overridden
+
+    def where(self, key: str) -> dict[str, str]:
+        """The ``key``/``location`` fields of an error about ``key``."""
+        if self._given(key):
+            return {
+                "key": "end_effector" if key != "end_effector.task" else "task",
+                "location": self.name,
+            }
+        if self.spec is not None and self.spec.path is not None:
+            return {"key": self.spec.shown_key(key), "location": self.spec.location(key)}
+        return {"key": key}
+
+    def error(self, key: str, message: str) -> InputError:
+        """An error about ``key``, located (a file's error at its line)."""
+        if self.spec is not None and self.spec.path is not None and not self._given(key):
+            return self.spec.error(key, message)
+        return InputError(message, **self.where(key))
+
+    def ee_key(self, k: int) -> str:
+        """The file's key of the k-th end-effector: ``end_effector`` or ``end_effector[k]``."""
+        if self.spec is not None and f"end_effector[{k}]" in self.spec.lines:
+            return f"end_effector[{k}]"
+        return "end_effector"
+
+
+def square_system_rows(jc: np.ndarray, je: np.ndarray, idle: int | None) -> np.ndarray:
+    """Rows of [J_c; J_e] at the seed that form a square nonsingular system (empty if none).
+
+    A planar mechanism's point loops give identically zero rows; a QR with column pivoting on
+    the transpose picks independent ones. Empty when there are idle motions (the system is
+    then not square) or a task row would be dropped.
+    """
+    if idle != 0:
+        return np.zeros(0, int)
+    rows = square_rows(np.vstack([jc, je]))
+    ok = rows.size and np.sum(rows >= jc.shape[0]) == je.shape[0]
+    return rows if ok else np.zeros(0, int)
 
 
 def end_effector_specs(end_effector: Any, task: Any) -> tuple[EndEffectorSpec, ...]:
@@ -100,3 +155,47 @@ def dof_names(model: pin.Model) -> list[str]:
         jm = model.joints[jid]
         out[jm.idx_v : jm.idx_v + jm.nv] = [model.names[jid]] * jm.nv
     return out
+
+
+def actuator_joints(
+    model: pin.Model,
+    loops: list[LoopConstraint],
+    actuated: tuple[str, ...],
+    locked: dict[str, Any],
+    err: Callable[[str, str], InputError],
+    where: Callable[[str], dict[str, str]],
+) -> tuple[int, ...]:
+    """The joint ids of the actuated joints, each a 1-DOF joint of the tree.
+
+    Args:
+        err: builds an error about a key (located by the mechanism).
+        where: the ``key``/``location`` fields of an error about a key.
+
+    Raises:
+        InputError: a locked joint, a loop's cut named as a joint, an unknown joint
+            (:class:`NameNotFound`), or a joint of several degrees of freedom.
+    """
+    out = []
+    for k, name in enumerate(actuated):
+        key = f"actuated[{k}]"
+        if not model.existJointName(name):
+            if name in locked:
+                raise err(key, f"joint '{name}' is locked (locked:): a motor needs a free joint")
+            cut = [lp for lp in loops if name in (lp.name, *lp.frames)]
+            if cut:
+                lp = cut[0]
+                raise err(
+                    key,
+                    f"'{name}' is where loop '{lp.name}' cuts the tree "
+                    f"({lp.frames[0]} = {lp.frames[1]}), not a joint of it: a motor needs a "
+                    "joint of the spanning tree; cut the loop at a passive joint instead",
+                )
+        jid = joint_id(model, name, **where(key))
+        if model.joints[jid].nv != 1:
+            raise err(
+                key,
+                f"joint '{name}' has {model.joints[jid].nv} degrees of freedom; a motor "
+                "drives a 1-DOF joint (revolute or prismatic)",
+            )
+        out.append(jid)
+    return tuple(out)

@@ -18,23 +18,25 @@ import numpy as np
 import pinocchio as pin
 
 from . import kinematics
-from .actuation import Actuation, ActuationSolver, singularity_error, square_rows
+from .actuation import Actuation, ActuationSolver, singularity_error
 from .configuration import (
     JointLimit,
     check_configuration,
     check_position_limits,
     config_to_mapping,
-    joint_id,
     joint_value,
     position_limits,
     unit_blocks,
 )
 from .construction import (
+    Locator,
+    actuator_joints,
     check_rank_tol,
     chosen_end_effectors,
     dof_names,
     end_effector_specs,
     seed_array,
+    square_system_rows,
 )
 from .errors import InputError, NameNotFound, as_float_array
 from .loops import LoopConstraint
@@ -106,21 +108,17 @@ class Mechanism:
         if rank_tol is not None:
             self.rank_tol = check_rank_tol(rank_tol)
         # end-effector and task given by the caller, not read from the file
-        self._overridden = overridden
+        self._locator = Locator(spec, self.name, overridden)
         self._cache_q: np.ndarray | None = None
         self._frames: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # per-q caches
         self._jacobians: dict[int, np.ndarray] = {}
         self._batch: kinematics.BatchKinematics | None = None
 
         self.actuated = tuple(actuated)
-        self._act_jid = tuple(self._joint(a, f"actuated[{k}]") for k, a in enumerate(actuated))
-        for k, (a, jid) in enumerate(zip(self.actuated, self._act_jid)):
-            if model.joints[jid].nv != 1:
-                raise self._err(
-                    f"actuated[{k}]",
-                    f"joint '{a}' has {model.joints[jid].nv} degrees of freedom; a motor "
-                    "drives a 1-DOF joint (revolute or prismatic)",
-                )
+        locked = self.spec.locked if self.spec is not None else {}
+        self._act_jid = actuator_joints(
+            model, self.loops, self.actuated, locked, self._err, self._where
+        )
         self._act_v = np.array([model.joints[j].idx_v for j in self._act_jid], dtype=int)
         self._act_v.flags.writeable = False
 
@@ -135,7 +133,7 @@ class Mechanism:
         if ees:
             blocks = []
             for k, e in enumerate(ees):
-                key = "end_effector" if overridden else f"{self._ee_key(k)}.frame"
+                key = "end_effector" if overridden else f"{self._locator.ee_key(k)}.frame"
                 fid = frame_id(model, e.frame, **self._where(key))
                 blocks.append(TaskBlock(e.frame, fid, e.task))
             self.task_map = TaskMap(blocks)
@@ -175,7 +173,9 @@ class Mechanism:
             nc=self.nc,
             actuator_dofs=self._act_v,
             constraint_rank=self.analysis.constraint_rank,
-            rows=self._square_rows(),
+            rows=square_system_rows(*self.jacobians(self.q0), self.idle)
+            if self.task_map is not None
+            else np.zeros(0, int),
             rank_tol=self.rank_tol,
             singular_tol=self.singular_tol,
         )
@@ -217,47 +217,13 @@ class Mechanism:
             rank_tol=rank_tol if rank_tol is not None else spec.rank_tol,
         )
 
-    def _ee_key(self, k: int) -> str:
-        """The file's key of the k-th end-effector: ``end_effector`` or ``end_effector[k]``."""
-        if self.spec is not None and f"end_effector[{k}]" in self.spec.lines:
-            return f"end_effector[{k}]"
-        return "end_effector"
-
     def _where(self, key: str) -> dict[str, str]:
-        """The ``key``/``location`` fields of an error about ``key``: the file's line, or,
-        for an end-effector or task given by the caller, the parameter and this mechanism."""
-        if key.startswith("end_effector") and self._overridden:
-            return {
-                "key": "end_effector" if key != "end_effector.task" else "task",
-                "location": self.name,
-            }
-        if self.spec is not None and self.spec.path is not None:
-            return {"key": self.spec.shown_key(key), "location": self.spec.location(key)}
-        return {"key": key}
+        """The ``key``/``location`` fields of an error about ``key`` (see
+        :class:`~pkmtorque.construction.Locator`)."""
+        return self._locator.where(key)
 
     def _err(self, key: str, message: str) -> InputError:
-        if (
-            self.spec is not None
-            and self.spec.path is not None
-            and not (key.startswith("end_effector") and self._overridden)
-        ):
-            return self.spec.error(key, message)
-        return InputError(message, **self._where(key))
-
-    def _joint(self, name: str, key: str) -> int:
-        if not self.model.existJointName(name) and self.spec and name in self.spec.locked:
-            raise self._err(key, f"joint '{name}' is locked (locked:): a motor needs a free joint")
-        if not self.model.existJointName(name):
-            cut = [lp for lp in self.loops if name in (lp.name, *lp.frames)]
-            if cut:
-                lp = cut[0]
-                raise self._err(
-                    key,
-                    f"'{name}' is where loop '{lp.name}' cuts the tree "
-                    f"({lp.frames[0]} = {lp.frames[1]}), not a joint of it: a motor needs a "
-                    "joint of the spanning tree; cut the loop at a passive joint instead",
-                )
-        return joint_id(self.model, name, **self._where(key))
+        return self._locator.error(key, message)
 
     def _check_task(self) -> None:
         """Every task coordinate must be movable, their number equal the DOF, their rows
@@ -270,25 +236,12 @@ class Mechanism:
             self.task_jacobian(self.q0),
             [self._jacobian(f) for f in self.task_map.fids],
             self.task_map,
-            [self._ee_key(k) for k in range(len(self.task_map.blocks))],
+            [self._locator.ee_key(k) for k in range(len(self.task_map.blocks))],
             self.n_actuated,
             dof_names(self.model),
         )
         if problem is not None:
             raise self._err(*problem)
-
-    def _square_rows(self) -> np.ndarray:
-        """Rows of [J_c; J_e] at q0 that form a square nonsingular system (empty if none).
-
-        A planar mechanism's point loops give identically zero rows; a QR with column
-        pivoting on the transpose picks independent ones. Empty when there are idle
-        motions (the system is then not square) or a task row would be dropped.
-        """
-        if self.task_map is None or self.idle != 0:
-            return np.zeros(0, int)
-        rows = square_rows(np.vstack(self.jacobians(self.q0)))
-        ok = rows.size and np.sum(rows >= self.nc) == len(self.task)
-        return rows if ok else np.zeros(0, int)
 
     # ------------------------------------------------------------------ structure
     @property

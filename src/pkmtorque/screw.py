@@ -133,6 +133,13 @@ def legs(mech: Mechanism) -> list[Leg]:
     """
     model = mech.model
     mech.require_end_effector()
+    if len(mech.end_effectors) > 1:
+        raise InputError(
+            f"the screw-theory construction takes one end-effector, not "
+            f"{len(mech.end_effectors)} ({', '.join(mech.end_effectors)})",
+            key="end_effector",
+            location=mech.name,
+        )
     ee_joint = model.frames[mech.ee_fid].parentJoint
     out = [Leg([j for j in model.supports[ee_joint] if j > 0])]
     for lp in mech.loops:
@@ -200,10 +207,11 @@ def reciprocal_jacobian(mech: Mechanism, q: np.ndarray) -> np.ndarray:
     mech.update(q)
     data = mech.data
     o = data.oMf[mech.ee_fid].translation
+    legs_ = legs(mech)  # (one end-effector: its task coordinates are plain names)
     rows = np.array([TASK_COORDINATES.index(t) for t in mech.task])
     m = len(rows)
     j = np.zeros((m, mech.n_actuated))
-    for leg in legs(mech):
+    for leg in legs_:
         cols, owner = [], []
         for jid in leg.joints:
             t = _joint_twists(model, data, jid, o)

@@ -140,8 +140,10 @@ def check_seed(
     bad = first_violation(q, limits)
     if bad is None:
         return q, None, ""
-    return q, bad, (
-        f"seed value {q[bad.iq]:.6g} of joint '{bad.name}' is {_limits_text(bad, source)}"
+    return (
+        q,
+        bad,
+        (f"seed value {q[bad.iq]:.6g} of joint '{bad.name}' is {_limits_text(bad, source)}"),
     )
 
 

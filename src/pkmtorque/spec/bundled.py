@@ -6,6 +6,7 @@ from importlib.resources import files
 from pathlib import Path
 
 from ..errors import MechanismFileError
+from .packages import path_kind
 
 __all__ = ["bundled_dir", "bundled_names", "resolve_path"]
 
@@ -38,13 +39,16 @@ def resolve_path(path: str | Path) -> Path:
             valid=bundled_names(),
         )
     p = Path(path)
-    if p.is_dir():
+    kind = path_kind(p)
+    if kind.startswith("unusable"):
+        raise MechanismFileError(str(p)[:200] + ("..." if len(str(p)) > 200 else ""), kind)
+    if kind == "folder":
         found = sorted(x.name for x in p.glob("*.yaml")) + sorted(x.name for x in p.glob("*.xml"))
         hint = f" (it holds {', '.join(found[:6])})" if found else ""
         raise MechanismFileError(
             p, f"is a folder: give the mechanism's YAML or MJCF file{hint}", valid=found
         )
-    if p.exists():
+    if kind == "file":
         return p
     if p.suffix == "" and p.parent == Path("."):
         cand = bundled_dir() / f"{p.name}.yaml"

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import format_choices
-from .packages import candidates, resolve_package
+from .packages import candidates, path_kind, resolve_package
 from .schema import MechanismSpec, UrdfPart
 from .sections import as_name, as_vec3
 from .urdf import UrdfJoint, read_urdf
@@ -117,9 +117,10 @@ def _find(spec: MechanismSpec, key: str, source: str, base: Path) -> Path:
             )
         return found
     path = base / source
-    if not path.is_file():
-        what = "a folder, not a URDF file" if path.is_dir() else "no such file"
-        raise spec.error(key, f"{path}: {what}", value=source)
+    kind = path_kind(path)
+    if kind != "file":
+        what = {"folder": "a folder, not a URDF file", "missing": "no such file"}.get(kind, kind)
+        raise spec.error(key, f"{str(path)[:200]}: {what}", value=source)
     return path
 
 
@@ -247,5 +248,5 @@ def _absolute_mesh(name: str, file: Path) -> str:
         return name
     else:
         cand = Path(name) if Path(name).is_absolute() else base / name
-        found = cand if cand.is_file() else None
+        found = cand if path_kind(cand) == "file" else None
     return str(found.resolve()) if found is not None else name

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import MechanismFileError, PkmWarning, format_choices
+from .packages import path_kind
 from .schema import LoopSpec, MechanismSpec
 from .urdf import read_urdf
 from .yaml_io import line_map
@@ -107,7 +108,7 @@ class _Reader:
         model_file = self.path.parent / self.name(
             "urdf", self.data.get("urdf", "robot.urdf"), "a file name"
         )
-        if not model_file.is_file():
+        if path_kind(model_file) != "file":
             how = (
                 ""
                 if given

@@ -49,6 +49,7 @@ import pinocchio as pin
 
 from ..configuration import joint_names
 from ..errors import MechanismFileError, NameNotFound
+from .packages import path_kind
 from .schema import FrameDecl, LoopSpec, MechanismSpec
 
 __all__ = ["read_mjcf", "build_mjcf_tree", "EQUALITY_LOOPS"]
@@ -306,10 +307,13 @@ def _check_rotations(xml: _Xml, model: pin.Model) -> None:
 
 def _build(path: str | Path) -> tuple[_Xml, pin.Model]:
     path = Path(path)
-    if not path.exists():
+    kind = path_kind(path)
+    if kind == "missing":
         raise MechanismFileError(path, "no such file")
-    if path.is_dir():
+    if kind == "folder":
         raise MechanismFileError(path, "is a folder, not an MJCF file")
+    if kind != "file":
+        raise MechanismFileError(str(path)[:200], kind)
     xml = _Xml(path)
     _check_euler_sequence(xml)
     model = _parse_model(xml)

@@ -15,11 +15,26 @@ A URL ``package://NAME/sub/path`` is looked up, in order, in:
 from __future__ import annotations
 
 import os
+import stat
 import sys
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["search_dirs", "candidates", "resolve_package"]
+__all__ = ["search_dirs", "candidates", "resolve_package", "path_kind"]
+
+
+def path_kind(path: str | Path) -> str:
+    """``"file"``, ``"folder"``, ``"missing"``, or why the path cannot be used at all
+    (``"unusable: File name too long"``): never an exception, whatever the name."""
+    try:
+        st = os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return "missing"
+    except OSError as exc:
+        return f"unusable: {exc.strerror or exc}"
+    except ValueError as exc:  # an embedded NUL byte
+        return f"unusable: {exc}"
+    return "folder" if stat.S_ISDIR(st.st_mode) else "file"
 
 
 def _share_dirs() -> list[Path]:
@@ -28,7 +43,7 @@ def _share_dirs() -> list[Path]:
     for entry in sys.path:
         if entry:
             cand = Path(entry) / "cmeel.prefix" / "share"
-            if cand.is_dir() and cand not in out:
+            if path_kind(cand) == "folder" and cand not in out:
                 out.append(cand)
     return out
 
@@ -70,4 +85,4 @@ def resolve_package(
     url: str, base: str | Path, package_dirs: Iterable[str | Path] = ()
 ) -> Path | None:
     """The existing file a ``package://`` URL names, or ``None`` (see :func:`candidates`)."""
-    return next((c for c in candidates(url, base, package_dirs) if c.is_file()), None)
+    return next((c for c in candidates(url, base, package_dirs) if path_kind(c) == "file"), None)

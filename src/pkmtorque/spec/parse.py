@@ -13,6 +13,7 @@ from typing import Any
 from ..errors import format_choices
 from . import sections
 from .compose import parse_parts
+from .packages import path_kind
 from .schema import MechanismSpec
 from .yaml_io import line_map, read_yaml
 
@@ -111,8 +112,11 @@ def _model_file(probe: MechanismSpec, data: dict, base: Path) -> tuple[str, Path
     if fmt not in data:
         raise probe.error("urdf", "missing: the spanning tree's file ('urdf: robot.urdf')")
     model_file = base / sections.as_name(probe, fmt, data[fmt])
-    if not model_file.exists():
+    kind = path_kind(model_file)
+    if kind == "missing":
         raise probe.error(fmt, f"no such file: {model_file}", value=str(model_file))
-    if model_file.is_dir():
+    if kind == "folder":
         raise probe.error(fmt, f"{model_file} is a folder, not a {fmt.upper()} file")
+    if kind != "file":
+        raise probe.error(fmt, f"cannot use {str(model_file)[:80]!r}: {kind}", value=data[fmt])
     return fmt, model_file
