@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import umsgpack
 
+import pkmtorque as pk
 from pkmtorque import viz
 from pkmtorque.errors import InputError, ShapeError
 from pkmtorque.viz.three import INTERPOLATE_DISCRETE
@@ -65,3 +66,12 @@ def test_animation_tracks(rrr2):
     colored = [p for p in clips if p.endswith("/<object>")]
     assert len(colored) == 4 + 4  # four markers, the four arms they drive
     assert "/meshcat/pkmtorque/wrench" in clips
+
+
+def test_a_composed_mechanism_is_drawn_from_its_parts_visuals():
+    """dual_panda is composed in its YAML from two Panda URDFs (prefixed) and a box: every
+    part's visuals are found, under the prefixed link names."""
+    mech = pk.load("dual_panda")
+    links = viz.Scene(mech).visual_links
+    assert any(name.startswith("l_panda_") for name in links)
+    assert any(name.startswith("r_panda_") for name in links)

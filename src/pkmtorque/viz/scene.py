@@ -128,7 +128,12 @@ class Scene:
             if not Path(urdf).is_file():
                 raise InputError(f"{urdf}: no such URDF file")
             model_file, fmt = Path(urdf), "urdf"
-        if model_file is not None and fmt == "urdf" and Path(model_file).is_file():
+        parts = getattr(spec, "parts", ()) if urdf is None else ()
+        if parts:  # a mechanism composed of several URDFs: each part's visuals, prefixed
+            for part in parts:
+                found = urdf_visuals(part.file, package_dirs, strict=strict_meshes)
+                self._visuals.update({part.prefix + link: v for link, v in found.items()})
+        elif model_file is not None and fmt == "urdf" and Path(model_file).is_file():
             self._visuals = urdf_visuals(model_file, package_dirs, strict=strict_meshes)
         self._corners: list[tuple[int, np.ndarray, np.ndarray]] | None = None
         self._built = False
@@ -142,6 +147,11 @@ class Scene:
         self._style()
 
     # ---------------------------------------------------------------- read-only state
+    @property
+    def visual_links(self) -> tuple[str, ...]:
+        """The links drawn from their URDF visuals (the others as a skeleton)."""
+        return tuple(self._visuals)
+
     @property
     def size(self) -> float:
         """The mechanism's size, its bounding-box diagonal when first drawn [m]: the length

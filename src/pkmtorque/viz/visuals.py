@@ -12,9 +12,7 @@ agree by construction.
 
 from __future__ import annotations
 
-import os
 import re
-import sys
 import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -23,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MechanismFileError, MissingDependency
+from ..spec import packages
 from .colors import C_DEFAULT_VISUAL
 
 __all__ = [
@@ -62,32 +61,15 @@ class Visual:
     mesh: Path | None = None
 
 
-def _example_robot_data_share() -> list[Path]:
-    """``<site-packages>/cmeel.prefix/share`` folders (example-robot-data's meshes)."""
-    out: list[Path] = []
-    for entry in sys.path:
-        if not entry:
-            continue
-        cand = Path(entry) / "cmeel.prefix" / "share"
-        if cand.is_dir() and cand not in out:
-            out.append(cand)
-    return out
-
-
 def package_search_dirs(package_dirs: Iterable[str | Path] = ()) -> list[Path]:
-    """Folders searched for ``package://NAME/...``: the given ones, ``ROS_PACKAGE_PATH``,
-    then example-robot-data's share folder.
+    """Folders searched for ``package://NAME/...`` (:func:`pkmtorque.spec.packages.search_dirs`:
+    the given ones, ``ROS_PACKAGE_PATH``, then example-robot-data's share folder).
 
     Args:
         package_dirs: extra folders, each holding packages (``DIR/NAME/...``) or being one
             (``DIR`` named ``NAME``).
     """
-    dirs = [Path(p) for p in package_dirs]
-    for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
-        if p:
-            dirs.append(Path(p))
-    dirs.extend(_example_robot_data_share())
-    return list(dict.fromkeys(dirs))
+    return packages.search_dirs(package_dirs)
 
 
 def resolve_mesh(
@@ -114,26 +96,13 @@ def resolve_mesh(
     """
     urdf_path = Path(urdf_path)
     base = urdf_path.resolve().parent
-    tried: list[Path] = []
     if filename.startswith("package://"):
-        rest = filename[len("package://") :]
-        if rest.startswith("/"):
-            tried.append(base / rest.lstrip("/"))
-        else:
-            name, _, sub = rest.partition("/")
-            for d in package_search_dirs(package_dirs):
-                tried.append(d / name / sub)
-                if d.name == name:
-                    tried.append(d / sub)
-            for parent in [base, *base.parents]:
-                if parent.name == name:
-                    tried.append(parent / sub)
-            tried.append(base / sub)
+        tried = packages.candidates(filename, base, package_dirs)
     elif filename.startswith("file://"):
-        tried.append(Path(filename[len("file://") :]))
+        tried = [Path(filename[len("file://") :])]
     else:
         p = Path(filename)
-        tried.append(p if p.is_absolute() else base / p)
+        tried = [p if p.is_absolute() else base / p]
     for cand in tried:
         if cand.is_file():
             return cand
