@@ -177,16 +177,7 @@ class Mechanism:
             self._blocks = block_solver(
                 model, self.loops, self.task_map, np.vstack([jc, je]), self._rows
             )
-        self._solver = ActuationSolver(
-            nv=self.nv,
-            nc=self.nc,
-            actuator_dofs=self._act_v,
-            constraint_rank=self.analysis.constraint_rank,
-            rows=self._rows,
-            rank_tol=self.rank_tol,
-            singular_tol=self.singular_tol,
-            solver=self._blocks,
-        )
+        self._solver = self.actuation_solver(self._act_v)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -499,31 +490,6 @@ class Mechanism:
         """A configuration from joint name -> value, others from ``base`` (default q0)."""
         return config_from_mapping(self.model, values, self.q0 if base is None else base)
 
-    def cross_check(
-        self,
-        qs: np.ndarray,
-        jc: np.ndarray,
-        je: np.ndarray,
-        targets: np.ndarray | None = None,
-        samples: int = 9,
-    ) -> bool:
-        """Whether batched loop and task Jacobians (and, with targets, the closure and the
-        poses) agree with Pinocchio at ``samples`` samples spread over the batch, to 1e-9."""
-        for k in np.unique(np.linspace(0, len(qs) - 1, samples).astype(int)):
-            jc_p, je_p = self.jacobians(qs[k])
-            scale = max(1.0, float(np.abs(jc_p).max(initial=0)), float(np.abs(je_p).max()))
-            if (
-                np.abs(jc_p - jc[k]).max(initial=0) > 1e-9 * scale
-                or np.abs(je_p - je[k]).max() > 1e-9 * scale
-            ):
-                return False
-            if targets is not None and (
-                np.abs(self.loop_residual(qs[k])).max(initial=0) > 10 * self.tol
-                or np.abs(self.task_error(qs[k], targets[k])[0]).max() > 10 * self.tol
-            ):
-                return False
-        return True
-
     # ------------------------------------------------------------------ actuation
     def actuation(self, q: np.ndarray) -> Actuation:
         """The actuation matrix with its singular values and singularity flags.
@@ -542,7 +508,7 @@ class Mechanism:
             return self._solver(jc[None], je[None]).sample(0)
         if len(qa) >= 16 and self.batch.supported:
             jc, je = self.batch.jacobians(qa)
-            if self.cross_check(qa, jc, je, samples=5):
+            if kinematics.agrees_with_pinocchio(self, qa, jc, je, samples=5):
                 return self._solver(jc, je)
         pairs = [self.jacobians(qk) for qk in qa]
         jc = np.array([p[0] for p in pairs]).reshape(len(qa), self.nc, self.nv)

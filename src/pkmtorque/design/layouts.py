@@ -26,7 +26,7 @@ import numpy as np
 
 from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound
-from ..kinematics import track
+from ..kinematics import agrees_with_pinocchio, track
 from .grid import make_grid
 from .sizing import Sizing, check_methods, effort_unit, size_actuators
 from .traverse import traverse
@@ -217,7 +217,7 @@ def _jacobians(mech, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Loop and task Jacobians at N configurations (batched where it agrees with Pinocchio)."""
     if len(qs) >= 16 and mech.batch.supported:
         jc, je = mech.batch.jacobians(qs)
-        if mech.cross_check(qs, jc, je, samples=5):
+        if agrees_with_pinocchio(mech, qs, jc, je, samples=5):
             return jc, je
     pairs = [mech.jacobians(qk) for qk in qs]
     jc = np.array([p[0] for p in pairs]).reshape(len(qs), mech.nc, mech.nv)

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..configuration import position_limits
 from ..errors import KinematicsError
-from ..kinematics import KinematicSystem, working_modes
+from ..kinematics import KinematicSystem, agrees_with_pinocchio, working_modes
 from ..kinematics.continuation import CORRECTION_RATIO
 from ..kinematics.system import wrap_angles
 
@@ -434,7 +434,7 @@ def _batched(mech, poses, nbrs, start, q_start) -> Traversal | None:
 
     idx = np.flatnonzero(reached)
     ev = bk.evaluate(q[idx], poses[idx])
-    if not mech.cross_check(q[idx], ev.jc, ev.je, poses[idx]):
+    if not agrees_with_pinocchio(mech, q[idx], ev.jc, ev.je, poses[idx]):
         return None
     return Traversal(q, reached, source, start, ev.jc, ev.je, "batched")
 

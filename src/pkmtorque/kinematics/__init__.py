@@ -10,7 +10,7 @@
 
 from __future__ import annotations
 
-from .batch import BatchKinematics
+from .batch import BatchKinematics, agrees_with_pinocchio
 from .continuation import assemble, check_targets, continue_to, fk, ik
 from .newton import NewtonResult, min_norm_step, newton
 from .path import PathResult, ik_path, track, working_modes
@@ -26,6 +26,7 @@ __all__ = [
     "working_modes",
     "KinematicSystem",
     "BatchKinematics",
+    "agrees_with_pinocchio",
     "newton",
     "NewtonResult",
     "min_norm_step",

@@ -18,7 +18,7 @@ which come out NaN.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -27,7 +27,10 @@ from .. import lie
 from ..loops import LoopConstraint
 from ..task import TaskMap
 
-__all__ = ["BatchKinematics", "FrameBatch", "Evaluation", "Placements"]
+if TYPE_CHECKING:  # annotations only: no import at run time
+    from ..mechanism import Mechanism
+
+__all__ = ["BatchKinematics", "FrameBatch", "Evaluation", "Placements", "agrees_with_pinocchio"]
 
 _I3 = np.eye(3)
 
@@ -356,3 +359,29 @@ class BatchKinematics:
         """Loop Jacobians (N, nc, nv) and task rows of the end-effector Jacobian (N, m, nv)."""
         ev = self.evaluate(qs)
         return ev.jc, ev.je
+
+
+def agrees_with_pinocchio(
+    mech: Mechanism,
+    qs: np.ndarray,
+    jc: np.ndarray,
+    je: np.ndarray,
+    targets: np.ndarray | None = None,
+    samples: int = 9,
+) -> bool:
+    """Whether batched loop and task Jacobians (and, with targets, the closure and the
+    poses) agree with Pinocchio at ``samples`` samples spread over the batch, to 1e-9."""
+    for k in np.unique(np.linspace(0, len(qs) - 1, samples).astype(int)):
+        jc_p, je_p = mech.jacobians(qs[k])
+        scale = max(1.0, float(np.abs(jc_p).max(initial=0)), float(np.abs(je_p).max()))
+        if (
+            np.abs(jc_p - jc[k]).max(initial=0) > 1e-9 * scale
+            or np.abs(je_p - je[k]).max() > 1e-9 * scale
+        ):
+            return False
+        if targets is not None and (
+            np.abs(mech.loop_residual(qs[k])).max(initial=0) > 10 * mech.tol
+            or np.abs(mech.task_error(qs[k], targets[k])[0]).max() > 10 * mech.tol
+        ):
+            return False
+    return True

@@ -34,6 +34,7 @@ import numpy as np
 from ..actuation import Actuation, singularity_error
 from ..errors import KinematicsError, SingularityError
 from . import continuation, singular
+from .batch import agrees_with_pinocchio
 from .continuation import check_targets, start_configuration
 from .system import KinematicSystem
 
@@ -282,7 +283,7 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
         done.merge(new, *out)
         if progress is not None:
             progress(done.idx.size, n)
-    if not mech.cross_check(done.q, done.jc, done.je, targets):
+    if not agrees_with_pinocchio(mech, done.q, done.jc, done.je, targets):
         return None
     return done.q, done.jc, done.je
 
