@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from . import kinematics
+from . import dynamics, kinematics
 from .actuation import Actuation, ActuationSolver, singularity_error, square_rows
 from .configuration import (
     check_configuration,
@@ -57,6 +57,7 @@ class Mechanism:
         q0: the assembled seed configuration.
         analysis: the structure at ``q0`` (:class:`~pkmtorque.structure.Analysis`).
         limits: actuator name -> (lower, upper) bounds [N·m] or [N].
+        gravity: the world gravity (3,) [m/s²] of the dynamics (``model.gravity`` follows it).
         spec: the description it was built from (``None`` when built by hand).
     """
 
@@ -80,6 +81,7 @@ class Mechanism:
         limits: dict[str, tuple[float, float]] | None = None,
         spec: MechanismSpec | None = None,
         overridden: bool = False,
+        gravity: Any = None,
     ):
         self.model = model
         self.data = model.createData()
@@ -119,6 +121,7 @@ class Mechanism:
         elif task:
             raise self._err("end_effector", "task coordinates given without an end-effector")
 
+        self.gravity = dynamics.GRAVITY if gravity is None else gravity
         self.limits = dict(limits or {})
         for a in self.limits:
             if a not in self.actuated:
@@ -201,6 +204,7 @@ class Mechanism:
             limits=spec.limits,
             spec=spec,
             overridden=end_effector is not None or task is not None,
+            gravity=spec.gravity,
         )
 
     def _where(self, key: str) -> dict[str, str]:
@@ -344,6 +348,25 @@ class Mechanism:
             if a in self.limits:
                 lo[k], hi[k] = self.limits[a]
         return lo, hi
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """The world gravity of the dynamics (3,) [m/s²]: the file's ``gravity:``, default
+        ``[0, 0, -9.81]``; settable (``model.gravity`` follows)."""
+        return self.model.gravity.linear.copy()
+
+    @gravity.setter
+    def gravity(self, value: Any) -> None:
+        g = dynamics.gravity_vector(value)
+        self.model.gravity = pin.Motion(g, np.zeros(3))
+
+    def required_wrench(
+        self, q: Any, v: Any = None, a: Any = None, wrench: Any = None, gravity: Any = None
+    ) -> np.ndarray:
+        """The wrench the actuators must deliver (``j(q) @ tau == required``) to follow
+        (q, v, a) under gravity while the end-effector exerts ``wrench``; single (nq,) or
+        batched (N, nq) (see :func:`pkmtorque.dynamics.required_wrench`)."""
+        return dynamics.required_wrench(self, q, v, a, wrench, gravity)
 
     def __repr__(self) -> str:
         return (

@@ -25,7 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuation import Actuation
-from ..errors import KinematicsError
+from ..dynamics import check_times, timed_derivatives
+from ..errors import InputError, KinematicsError
 from . import continuation
 from .continuation import check_targets, start_configuration
 from .newton import min_norm_step
@@ -50,11 +51,20 @@ class PathResult:
         q: (N, nq) configurations.
         poses: (N, m) task poses.
         actuation: :class:`~pkmtorque.actuation.Actuation` for the N samples.
+        t: (N,) times [s] of a timed path (``track(..., times=t)``), else ``None``.
+        v: (N, nv) loop-consistent velocities along a timed path, else ``None``.
+        a: (N, nv) loop-consistent accelerations along a timed path, else ``None``.
+        period: the period [s] of a periodic timed path, else ``None`` (see
+            :func:`pkmtorque.dynamics.timed_derivatives`).
     """
 
     q: np.ndarray
     poses: np.ndarray
     actuation: Actuation
+    t: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    period: float | None = None
 
     @property
     def j(self) -> np.ndarray:
@@ -110,7 +120,13 @@ def ik_path(mech: Mechanism, poses: Any, q0: np.ndarray | None = None) -> np.nda
 
 
 def track(
-    mech: Mechanism, poses: Any, q0: np.ndarray | None = None, *, batched: bool | None = None
+    mech: Mechanism,
+    poses: Any,
+    q0: np.ndarray | None = None,
+    *,
+    batched: bool | None = None,
+    times: Any = None,
+    period: float | None = None,
 ) -> PathResult:
     """Path IK and the actuation matrix at every sample.
 
@@ -125,8 +141,15 @@ def track(
         poses: (N, m) task poses.
         q0: start configuration (default: the seed); the first pose is reached from it.
         batched: force (True) or forbid (False) the batched route; default: automatic.
+        times: (N,) strictly increasing times [s] of the poses: the result then carries
+            loop-consistent velocities ``v`` and accelerations ``a`` that follow the path's
+            time derivatives (:func:`pkmtorque.dynamics.timed_derivatives`).
+        period: with ``times``, the path's period [s]; default: periodic when the path
+            closes with evenly spaced times; ``0``: open.
     """
     targets = _targets(mech, poses)
+    if times is not None:
+        times = check_times(times, len(targets))  # before the work, not after it
     use = batched if batched is not None else len(targets) >= BATCH_MIN_SAMPLES
     # (the batched route interpolates between coarse samples: it needs a few)
     result = _track_batched(mech, targets, q0) if use and len(targets) >= 3 else None
@@ -134,6 +157,12 @@ def track(
         q, jc, je, _ = sequential(mech, targets, q0, collect=True)
         result = PathResult(q, targets, mech.actuation_from_jacobians(jc, je))
     mech.check_joint_limits(result.q)
+    if times is not None:
+        timed = timed_derivatives(mech, result.q, times, period, poses=targets)
+        result.q, result.v, result.a = timed.q, timed.v, timed.a
+        result.t, result.period = timed.grid.t, timed.grid.period
+    elif period is not None:
+        raise InputError("a period needs the times of the poses", key="period")
     return result
 
 

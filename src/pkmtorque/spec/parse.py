@@ -29,6 +29,7 @@ TOP_KEYS = (
     "frames",
     "limits",
     "study",
+    "gravity",
     "description",
 )
 #: the keys that name the spanning tree's file, which is its format
@@ -67,6 +68,7 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
     spec.seed = sections.parse_seed(spec, data.get("seed"))
     spec.limits = sections.parse_limits(spec, data.get("limits"), spec.actuated)
     spec.study = sections.parse_study(spec, data.get("study"))
+    spec.gravity = sections.parse_gravity(spec, data.get("gravity"))
     return spec
 
 

@@ -93,6 +93,8 @@ class MechanismSpec:
         frames: frames declared on links.
         limits: actuator name -> (lower, upper) bound [N·m] or [N].
         study: optional default path and load for reports (validated by ``studies``).
+        gravity: the world gravity (gx, gy, gz) [m/s²] of the dynamics, or ``None`` for the
+            default (0, 0, -9.81).
         description: free text.
         lines: dotted key -> line number in the file, for messages.
         key_names: pkmtorque key -> the foreign file's own key, for messages.
@@ -107,6 +109,7 @@ class MechanismSpec:
     frames: list[FrameDecl] = field(default_factory=list)
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     study: dict[str, Any] | None = None
+    gravity: tuple[float, float, float] | None = None
     description: str = ""
     path: Path | None = None
     model_format: str = "urdf"

@@ -24,6 +24,7 @@ __all__ = [
     "parse_seed",
     "parse_limits",
     "parse_study",
+    "parse_gravity",
     "as_name",
     "as_float",
     "as_vec3",
@@ -241,3 +242,12 @@ def parse_study(spec: MechanismSpec, raw: Any) -> dict[str, Any] | None:
     if raw is not None and not isinstance(raw, dict):
         raise spec.error("study", "expected a mapping (path, wrench, samples)")
     return dict(raw) if raw else None
+
+
+# ---------------------------------------------------------------- gravity
+def parse_gravity(spec: MechanismSpec, raw: Any) -> tuple[float, float, float] | None:
+    """``gravity:``, the world gravity ``[gx, gy, gz]`` [m/s²] of the dynamics (``None``
+    when absent: the default ``[0, 0, -9.81]``; ``[0, 0, 0]`` for none)."""
+    if raw is None:
+        return None
+    return as_vec3(spec, "gravity", raw)
