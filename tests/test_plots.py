@@ -144,3 +144,30 @@ def test_unknown_figure_format_is_refused(study3, tmp_path, name):
     with pytest.raises(InputError, match=r"unknown figure format.*\.png, \.pdf, \.svg"):
         plots.plot_peaks(study3.max_abs, tmp_path / name)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_duty_png(study2, tmp_path):
+    mech = pk.load("dual_ur5")
+    path, info = studies.make_path(mech, circle=[0.0, 0.0, 0.05], samples=48, period=2.0)
+    st = studies.run_path(mech, path, [0] * 6, "minnorm,minmax", info=info, gravity=mech.gravity)
+    fig = plots.figure_duty(st, title="dual UR5")
+    axes = fig.get_axes()
+    assert len(axes) == 4
+    labels = [ax.get_ylabel() for ax in axes]
+    assert labels == [
+        "RMS effort [N·m]",
+        "positive work per cycle [J]",
+        "effort [N·m]",
+        "|force| [N]",
+    ]
+    assert axes[2].get_xlabel() == "speed [rad/s]" and axes[3].get_xlabel() == "time [s]"
+    # the legends carry every actuator and loop
+    names = {t.get_text() for t in axes[2].get_legend().get_texts()}
+    assert names == set(mech.actuated)
+    assert {t.get_text() for t in axes[3].get_legend().get_texts()} == {"left_weld", "right_weld"}
+    out = tmp_path / "duty.png"
+    plots.save_figure(fig, out)
+    assert_real_png(out)
+    with pytest.raises(InputError) as e:
+        plots.figure_duty(study2)  # an untimed study has no duty figures
+    assert e.value.key == "study"

@@ -191,3 +191,26 @@ def test_relative_model_file_resolves_beside_the_yaml(tmp_path):
     path = write_2rrr(sub)
     assert load_spec(path).model_file == Path(sub / "2rrr.urdf")
     assert pk.load(path).n_actuated == len(BASE["actuated"])
+
+
+@pytest.mark.parametrize(
+    "value,key,detail",
+    [
+        ([0, -9.81], "gravity", "expected three numbers"),
+        ("down", "gravity", "expected three numbers"),
+        ([0, "g", 0], "gravity[1]", "expected a finite number, got 'g'"),
+    ],
+)
+def test_gravity_errors_name_the_key_and_its_line(tmp_path, value, key, detail):
+    e = _parse_fails(tmp_path, gravity=value)
+    assert e.key == key and detail in e.detail and e.line is not None
+
+
+def test_gravity_key(tmp_path):
+    assert "gravity" in TOP_KEYS
+    spec = load_spec(write_2rrr(tmp_path, gravity=[0.0, -9.81, 0.0]))
+    assert spec.gravity == (0.0, -9.81, 0.0)
+    assert load_spec(write_2rrr(tmp_path)).gravity is None  # the default, [0, 0, -9.81]
+    mech = pk.load(write_2rrr(tmp_path, gravity=[1.0, 0.0, 0.0]))
+    assert list(mech.gravity) == [1.0, 0.0, 0.0]
+    assert list(pk.load(write_2rrr(tmp_path)).gravity) == [0.0, 0.0, -9.81]

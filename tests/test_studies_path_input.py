@@ -49,3 +49,26 @@ def test_make_path_refuses_a_hold_the_path_overrides(rrr2):
         rrr2, waypoints=[[0.07, 0.25], [0.09, 0.26]], samples=5, hold=["rz=0.3"]
     )
     assert np.all(path.column("rz") == 0.3) and info["hold"] == {"rz": 0.3}
+
+
+def test_a_period_times_a_circle():
+    mech = pk.load("2rrr")
+    path, info = studies.make_path(mech, circle=[0.075, 0.25, 0.02], samples=8, period=2.0)
+    np.testing.assert_array_equal(path.times, np.arange(8) * 2.0 / 8)  # t = k T / N
+    assert info["period"] == 2.0 and "t in [0, 1.75] s" in info["description"]
+    untimed, info = studies.make_path(mech, circle=[0.075, 0.25, 0.02], samples=8)
+    assert untimed.times is None and "period" not in info
+
+
+@pytest.mark.parametrize("period", [0.0, -1.0, float("nan")])
+def test_a_period_must_be_positive(period):
+    with pytest.raises(pk.InputError) as e:
+        studies.make_path(pk.load("2rrr"), circle=[0.075, 0.25, 0.02], samples=8, period=period)
+    assert e.value.key == "period"
+
+
+def test_a_period_is_for_circles_only(tmp_path):
+    mech = pk.load("2rrr")
+    with pytest.raises(pk.InputError) as e:
+        studies.make_path(mech, waypoints=[[0.07, 0.25], [0.08, 0.25]], samples=5, period=1.0)
+    assert e.value.key == "period" and "t column" in e.value.detail

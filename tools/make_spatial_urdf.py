@@ -619,7 +619,7 @@ study:
 DUAL = {
     "base_x": 0.4,  # [m] the arms' bases at (-0.4, 0, 0) (left) and (0.4, 0, 0) (right)
     "box_size": (0.2, 0.3, 0.15),  # [m] along x (between the grippers), y, z
-    "box_mass": 2.0,  # [kg]
+    "box_mass": 5.0,  # [kg] (a 5 kg box: 0.2 x 0.3 x 0.15 m, uniform)
     "box_height": 0.45,  # [m] box centre above the bases' plane at the seed
     # a guess of the left arm's joints for the grasp (shoulder pan, lift, elbow, wrists) [rad]:
     # elbow up (the elbow above the shoulder-wrist line), wrist 2 about 60 deg from its
@@ -809,8 +809,10 @@ def make_dual_ur5_yaml(seed: dict[str, float]) -> str:
 # is symmetric under a half turn about the world z axis and the two arms' joint values are
 # equal (solved by Newton IK in the generator).
 # Mobility (measured by pkmtorque): 18 velocities (6 box + 2 x 6 arm), 12 loop equations ->
-# mobility 6, idle 0, dof 6. Gravity is ignored: j maps the joint torques to the external
-# wrench on the box (w = j @ tau), about the box centre, world axes.
+# mobility 6, idle 0, dof 6. j maps the joint torques to the external wrench on the box
+# (w = j @ tau), about the box centre, world axes; the arms' weight and inertia (the UR5
+# inertials of example-robot-data) and the box's enter through mech.required_wrench
+# (gravity: the default [0, 0, -9.81] m/s^2; trajectory/report --gravity, --period).
 name: Dual UR5 holding a box
 urdf: dual_ur5.urdf
 frames:

@@ -9,8 +9,8 @@
     </visual>
     <inertial>
       <origin xyz="0 0 0"/>
-      <mass value="2"/>
-      <inertia ixx="0.01875" ixy="0" ixz="0" iyy="0.0104167" iyz="0" izz="0.0216667"/>
+      <mass value="5"/>
+      <inertia ixx="0.046875" ixy="0" ixz="0" iyy="0.0260417" iyz="0" izz="0.0541667"/>
     </inertial>
   </link>
   <joint name="box_joint" type="floating">

@@ -3,15 +3,17 @@
 # joints prefixed left_ / right_); edit the generator, not this file.
 # Geometry [m, rad]: the left arm's base_link at (-0.4, 0, 0), the right one's at (0.4, 0, 0)
 # turned by pi about z: the arms face each other along x. The box (0.2 x 0.3 x 0.15,
-# 2.0 kg) sits on the floating joint box_joint; the tool flanges (tool0, z the
+# 5.0 kg) sits on the floating joint box_joint; the tool flanges (tool0, z the
 # approach axis) are welded to the grasp frames on the box's faces at x = -+0.1, their
 # z axes pointing into the box (frame loops). The right grasp is the left one turned by pi
 # about the box's z: at the seed (box centre (0, 0, 0.45), level, yaw 0) the whole mechanism
 # is symmetric under a half turn about the world z axis and the two arms' joint values are
 # equal (solved by Newton IK in the generator).
 # Mobility (measured by pkmtorque): 18 velocities (6 box + 2 x 6 arm), 12 loop equations ->
-# mobility 6, idle 0, dof 6. Gravity is ignored: j maps the joint torques to the external
-# wrench on the box (w = j @ tau), about the box centre, world axes.
+# mobility 6, idle 0, dof 6. j maps the joint torques to the external wrench on the box
+# (w = j @ tau), about the box centre, world axes; the arms' weight and inertia (the UR5
+# inertials of example-robot-data) and the box's enter through mech.required_wrench
+# (gravity: the default [0, 0, -9.81] m/s^2; trajectory/report --gravity, --period).
 name: Dual UR5 holding a box
 urdf: dual_ur5.urdf
 frames:

@@ -6,6 +6,8 @@
   per actuator, one line per method.
 * :func:`figure_peaks`: Fig. 5(b) style: the peak effort of every method over the path, ours
   beside the paper's when given.
+* :func:`figure_duty`: the duty figures of a timed path (RMS, peak, positive work per
+  actuator and method, effort-speed operating points, loop forces along the path).
 
 Each ``figure_*`` returns a :class:`matplotlib.figure.Figure` (built without pyplot: no global
 state, nothing is ever shown); each ``plot_*`` draws it into a file written whole or not at all
@@ -38,6 +40,7 @@ __all__ = [
     "figure_c_profile",
     "figure_profiles",
     "figure_peaks",
+    "figure_duty",
     "plot_c_profile",
     "plot_profiles",
     "plot_peaks",
@@ -431,3 +434,77 @@ def plot_peaks(
 ) -> Path:
     """Write :func:`figure_peaks` to a file, format by suffix (whole or not at all)."""
     return save_figure(figure_peaks(max_abs, paper, **kwargs), path)
+
+
+# ---------------------------------------------------------------------------------- duty
+def figure_duty(study: PathStudy, *, title: str = "") -> Figure:
+    """Duty figures of a timed path study, four panels.
+
+    (a) RMS effort per actuator and method (bars), the peak marked above each bar;
+    (b) positive mechanical work per cycle per actuator and method [J];
+    (c) the effort-speed operating points of every actuator along the path (the best
+    method), the plane a motor's torque-speed curve is drawn in;
+    (d) the force each loop's joint transmits along the path (the best method) [N].
+
+    Args:
+        study: a :class:`pkmtorque.studies.PathStudy` run along a timed path.
+        title: the figure's title.
+
+    Raises:
+        InputError: the study has no duty figures (an untimed path).
+    """
+    if not study.duty:
+        from .errors import InputError
+
+        raise InputError("the study has no duty figures: its path has no times", key="study")
+    methods = [m for m in study.defined if m in study.duty]
+    best = study.best() if study.best() in study.duty else methods[0]
+    unit = study.unit
+    speed_unit = {"N·m": "rad/s", "N": "m/s"}.get(unit, "rad/s or m/s")
+    acts = study.actuated
+    fig = _new_figure(12.0, 8.0)
+    (ax_rms, ax_work), (ax_op, ax_loop) = fig.subplots(2, 2)
+    xs = np.arange(len(acts))
+    width = 0.8 / len(methods)
+    for k, m in enumerate(methods):
+        d = study.duty[m]
+        off = (k - (len(methods) - 1) / 2) * width
+        color = _color(m, k)
+        label = f"{_label(m)} (total {d.total_energy:.3g} J)"
+        ax_rms.bar(xs + off, d.rms, width, color=color, edgecolor="black", label=_label(m))
+        ax_rms.plot(xs + off, d.peak, "_", color="black", ms=10, mew=2)
+        ax_work.bar(xs + off, d.energy, width, color=color, edgecolor="black", label=label)
+    ax_rms.plot([], [], "_", color="black", ms=10, mew=2, label="peak |tau|")
+    for ax, ylabel in ((ax_rms, f"RMS effort [{unit}]"), (ax_work, "positive work per cycle [J]")):
+        ax.set_xticks(xs, acts, rotation=45 if len(acts) > 6 else 0, ha="right")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(fontsize=8)
+    ax_rms.set_title("(a) RMS and peak effort per actuator", fontsize=10)
+    ax_work.set_title("(b) positive mechanical work per actuator", fontsize=10)
+    tau = study.tau[best]
+    speed = study.loads.speed
+    for i, a in enumerate(acts):
+        c = _ACTUATOR_COLORS[i % len(_ACTUATOR_COLORS)]
+        ls = ("-", "--", ":")[(i // len(_ACTUATOR_COLORS)) % 3]
+        ax_op.plot(speed[:, i], tau[:, i], color=c, ls=ls, lw=1.2, label=a)
+    ax_op.axhline(0.0, color="black", lw=0.6)
+    ax_op.axvline(0.0, color="black", lw=0.6)
+    ax_op.set_xlabel(f"speed [{speed_unit}]")
+    ax_op.set_ylabel(f"effort [{unit}]")
+    ax_op.set_title(f"(c) operating points, {_label(best)}", fontsize=10)
+    ax_op.grid(True, alpha=0.3)
+    ax_op.legend(fontsize=7, ncol=2 if len(acts) > 6 else 1)
+    lf = study.loop_forces.get(best)
+    t = study.loads.grid.t
+    if lf is not None:
+        for i, loop in enumerate(lf.loops):
+            ax_loop.plot(t, lf.force_norm[:, i], lw=1.4, label=loop)
+        ax_loop.set_ylabel("|force| [N]")
+        ax_loop.legend(fontsize=7, ncol=2 if len(lf.loops) > 4 else 1)
+    ax_loop.set_xlabel("time [s]")
+    ax_loop.set_title(f"(d) loop forces along the path, {_label(best)}", fontsize=10)
+    ax_loop.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig

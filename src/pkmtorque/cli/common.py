@@ -27,6 +27,8 @@ __all__ = [
     "guard_outputs",
     "mechanism_inputs",
     "methods_help",
+    "add_gravity_arg",
+    "parse_gravity",
 ]
 
 
@@ -226,3 +228,22 @@ def methods_help() -> str:
     if square:
         text += f"; {listed(square)} need a regular square sub-matrix of j"
     return text
+
+
+def add_gravity_arg(p: argparse.ArgumentParser) -> None:
+    """``--gravity X,Y,Z|off``: the world gravity whose weights the actuators carry."""
+    p.add_argument(
+        "--gravity",
+        metavar="X,Y,Z|off",
+        help="world gravity [m/s²] whose weights the actuators also carry (default: the "
+        "mechanism's, 0,0,-9.81 unless its file sets gravity:); off: weightless statics",
+    )
+
+
+def parse_gravity(mech, text: str | None) -> np.ndarray | None:
+    """``--gravity``: the mechanism's gravity when not given, ``None`` for ``off``."""
+    if text is None:
+        return mech.gravity
+    if str(text).strip().lower() in ("off", "none", "0"):
+        return None
+    return parse_vector(text, "--gravity", 3, ("gx", "gy", "gz"))

@@ -9,11 +9,13 @@ import numpy as np
 
 from ..errors import InfeasibleError, InputError
 from .common import (
+    add_gravity_arg,
     add_mechanism_args,
     emit_json,
     format_table,
     load_mechanism,
     methods_help,
+    parse_gravity,
     parse_pose,
     parse_vector,
 )
@@ -94,6 +96,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="actuator bounds: one symmetric bound, n of them, or "
         "lo1:hi1,lo2:hi2,... [N·m or N] (overrides the file's limits)",
     )
+    add_gravity_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_distribute)
 
@@ -274,7 +277,10 @@ def cmd_distribute(args) -> int:
     mech = load_mechanism(args)
     q, pose = _configuration(mech, args.pose)
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
+    gravity = parse_gravity(mech, args.gravity)
     j = mech.actuation_matrix(q)
+    # the actuators also carry the mechanism's own weight (statics: no motion)
+    required = w if gravity is None else mech.required_wrench(q, wrench=w, gravity=gravity)
     if args.limits is not None:
         lo, hi = parse_limits(args.limits, mech.n_actuated, mech.actuated)
     else:
@@ -283,7 +289,7 @@ def cmd_distribute(args) -> int:
     with option_names("--method"):
         d = distribute(
             j,
-            w,
+            required,
             args.method,
             lower=lo if bounded else None,
             upper=hi if bounded else None,
@@ -305,6 +311,8 @@ def cmd_distribute(args) -> int:
         "residual": d.residual,
         "j": j,
         "wrench": dict(zip(mech.wrench_components, w)),
+        "gravity": None if gravity is None else list(gravity),
+        "required_wrench": dict(zip(mech.wrench_components, required)),
     }
     for extra in ("lower_bound", "unique", "violation"):
         if getattr(d, extra, None) is not None:
@@ -330,6 +338,12 @@ def cmd_distribute(args) -> int:
         + ", wrench "
         + ", ".join(f"{c} = {v:g}" for c, v in zip(mech.wrench_components, w))
     )
+    if gravity is not None and np.any(required != w):
+        print(
+            f"with the weights (gravity {', '.join(f'{v:g}' for v in gravity)} m/s²) the "
+            "actuators deliver "
+            + ", ".join(f"{c} = {v:.6g}" for c, v in zip(mech.wrench_components, required))
+        )
     print(
         format_table(
             [[a, t] for a, t in zip(mech.actuated, d.tau)], ["actuator", "tau [N·m or N]"], "{:.6g}"

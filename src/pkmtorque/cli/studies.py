@@ -31,9 +31,11 @@ from .common import (
     load_mechanism,
     mechanism_inputs,
     methods_help,
+    parse_gravity,
     parse_vector,
     write_atomic,
 )
+from .loads import add_load_args, loads_text, parse_period, profile_columns, render_duty
 
 __all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
 
@@ -43,12 +45,14 @@ FIGURES = {
     "sample where the min-max peak occurs (r = 1 only)",
     "fig5": "{name}_fig5.png: Fig. 5 style, every actuator's effort along the path",
     "peaks": "{name}_peaks.png: peak effort per method (beside the paper's, for reproduce)",
+    "duty": "{name}_duty.png: duty figures per actuator and method and the loop forces along "
+    "the path (timed paths only: --period, or a CSV time column)",
 }
 DEFAULT_OUTDIR = "pkmtorque-figures"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    figs = "; ".join(v.split(":")[0] for v in FIGURES.values())
+    figs = "; ".join(v.split(":")[0] for k, v in FIGURES.items() if k != "duty")
     p = sub.add_parser(
         "trajectory",
         help="peak actuator efforts along a path, per method",
@@ -103,7 +107,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "report",
         help="tables and figures of a path study, any mechanism",
         description="The tables and figures of reproduce for any mechanism and "
-        f"path (no paper column), in SI units (N·m or N): {figs}, NAME the file's stem.",
+        f"path (no paper column), in SI units (N·m or N): {figs}, and on a timed path "
+        "NAME_duty.png (duty figures, loop forces); NAME the file's stem.",
     )
     add_mechanism_args(p)
     _path_args(p)
@@ -159,6 +164,7 @@ def _path_args(p: argparse.ArgumentParser) -> None:
         metavar="M1,M2,...",
         help=f"distribution methods (default nonredundant,minnorm,minmax; {methods_help()})",
     )
+    add_load_args(p)  # --period, --gravity
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -173,6 +179,8 @@ _OPTION_NAMES = {
     "methods": "--methods",
     "method": "--method",
     "hold": "--hold",
+    "period": "--period",
+    "times": "--csv: the t column",
 }
 
 
@@ -241,9 +249,16 @@ def _build_path(mech, args):
     else:
         csv = args.csv
     hold = [h for item in (args.hold or []) for h in item.split(",") if h.strip()]
+    period = parse_period(args.period)
     with option_names():
         return make_path(
-            mech, circle=circle, waypoints=waypoints, csv=csv, samples=args.samples, hold=hold
+            mech,
+            circle=circle,
+            waypoints=waypoints,
+            csv=csv,
+            samples=args.samples,
+            hold=hold,
+            period=period,
         )
 
 
@@ -295,11 +310,12 @@ def _guard_figures(inputs: list, outdir: Path, names: list[str]) -> None:
     guard_outputs(inputs, outs)
 
 
-def _run(mech, path, info, wrench, methods, progress, label=""):
+def _run(mech, path, info, wrench, methods, progress, label="", gravity=None):
     from ..studies import run_path
 
     with option_names():
-        return run_path(mech, path, wrench, methods, progress, info=info, label=label)
+        kw = {"info": info, "label": label, "gravity": gravity}
+        return run_path(mech, path, wrench, methods, progress, **kw)
 
 
 def _methods(text: str) -> tuple[str, ...]:
@@ -324,17 +340,21 @@ def _infeasible(st) -> bool:
 
 
 def profiles_csv(st) -> str:
-    """The ``--out-csv`` text: sample, pose coordinates, tau_<method>_<actuator> [SI].
+    """The ``--out-csv`` text: sample, pose coordinates, tau_<method>_<actuator> [SI], then
+    the columns of :func:`.loads.profile_columns` where computed (t, speeds, loop forces).
 
     Values are written as Python's shortest round-tripping repr (full precision).
     """
     methods = st.defined
     header = ["sample", *st.task] + [f"tau_{m}_{a}" for m in methods for a in st.actuated]
+    names, cols = profile_columns(st)  # t, speeds, required wrench, loop forces
+    header += names
     lines = [",".join(header)]
     for k in range(st.samples):
         row = [str(k)] + [repr(float(v)) for v in st.poses[k]]
         for m in methods:
             row += [repr(float(v)) for v in st.tau[m][k]]
+        row += [repr(float(c[k])) for c in cols]
         lines.append(",".join(row))
     return "\n".join(lines) + "\n"
 
@@ -509,9 +529,10 @@ def cmd_trajectory(args) -> int:
                 f"pip install meshcat): {exc}"
             ) from None
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
+    gravity = parse_gravity(mech, args.gravity)
     path, info = _build_path(mech, args)
     with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
+        st = _run(mech, path, info, w, methods, bar, gravity=gravity)
     outputs: dict[str, str] = {}
     if not _infeasible(st):
         # everything rendered in memory first; then the files, each whole or not at all
@@ -539,6 +560,8 @@ def cmd_trajectory(args) -> int:
         print(f"{st.name}: {path.describe()}")
         print(f"wrench {_fmt_wrench(st)}")
         print(_method_table(st, 1.0, st.unit))
+        if st.dynamic or st.loop_forces:
+            print(loads_text(st))
         for kind, f in outputs.items():
             print(f"wrote {kind}: {f}")
     sys.stdout.flush()
@@ -618,9 +641,10 @@ def cmd_report(args) -> int:
     name = Path(str(args.mech)).stem
     _guard_figures(mechanism_inputs(mech) + [args.csv], outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
+    gravity = parse_gravity(mech, args.gravity)
     path, info = _build_path(mech, args)
     with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
+        st = _run(mech, path, info, w, methods, bar, gravity=gravity)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
     scale, unit = 1.0, st.unit
     ref = st.best()
@@ -629,6 +653,7 @@ def cmd_report(args) -> int:
     notes: list[str] = []
     if not _infeasible(st):
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
+        figs.update(render_duty(st, name, st.name))
         written = _write_rendered(outdir, figs)
     out = st.to_dict()
     out.update(
@@ -644,6 +669,8 @@ def cmd_report(args) -> int:
         print(f"{st.name}: {path.describe()}")
         print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
+        if st.dynamic or st.loop_forces:
+            print(loads_text(st))
         if written:
             print("figures: " + ", ".join(written.values()))
         for n in notes:

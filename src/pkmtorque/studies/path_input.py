@@ -33,6 +33,7 @@ def make_path(
     samples: int | None = None,
     hold: Mapping[str, Any] | Iterable[str] | None = None,
     start: float = 0.0,
+    period: float | None = None,
 ) -> tuple[_paths.Path, dict[str, Any]]:
     """Build a path in the mechanism's task coordinates from exactly one description.
 
@@ -49,6 +50,9 @@ def make_path(
             200); not for a CSV file.
         hold: task coordinate -> value (or ``NAME=VALUE`` strings) for the held coordinates.
         start: angle of the circle's first sample [rad].
+        period: the time of one turn of the circle [s]: sample k at ``t = k period / N``
+            (the path's ``times``; a timed path carries inertia). A CSV file gives its
+            times in a ``t`` column instead.
 
     Returns:
         The :class:`pkmtorque.paths.Path` and a JSON-ready description of it
@@ -56,7 +60,8 @@ def make_path(
         ``file``, and ``hold``).
 
     Raises:
-        InputError: none or several path descriptions, bad values, ``samples`` with a CSV.
+        InputError: none or several path descriptions, bad values, ``samples`` with a CSV,
+            ``period`` with anything but a circle.
     """
     given = [
         k for k, v in (("circle", circle), ("waypoints", waypoints), ("csv", csv)) if v is not None
@@ -87,12 +92,28 @@ def make_path(
             )
         path = _paths.read_csv(csv, task)
         info.update(file=str(csv))
+    if period is not None:
+        path.times = _circle_times(period, len(path), given[0])
+        info.update(period=float(period))
     info.update(
         samples=len(path),
         hold={t: held[t] for t in task[2:]} if len(task) > 2 else {},
         description=path.describe(),
     )
     return path, info
+
+
+def _circle_times(period: Any, n: int, kind: str) -> np.ndarray:
+    """Sample k of an N-sample circle swept once in ``period`` seconds: t = k period / N."""
+    if kind != "circle":
+        raise InputError(
+            "a period applies to a circle; a CSV path gives its times in a t column",
+            key="period",
+        )
+    p = number_list([period], "period")[0]
+    if p <= 0:
+        raise InputError(f"expected a positive period [s], got {period!r}", key="period")
+    return np.arange(n) * p / n
 
 
 def _check_hold(task, overrides: dict[str, float], circle, waypoints, csv) -> None:

@@ -21,6 +21,7 @@ from .. import paths as _paths
 from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound, ShapeError, SingularityError
 from ..kinematics import track
+from .path_dynamics import PathLoads, method_loads, path_loads
 
 __all__ = [
     "DEFAULT_METHODS",
@@ -146,6 +147,13 @@ class PathStudy:
         info: JSON-ready description of the path (:func:`make_path`).
         abscissa: (N,) x axis for profiles; ``abscissa_label`` says what it is.
         unit: the SI unit of the efforts (``"N·m"``, ``"N"`` ...).
+        loads: the weights and inertia carried (:class:`~.path_dynamics.PathLoads`:
+            gravity, the required wrench at every sample, the times, velocities and
+            accelerations of a timed path; ``loads.dynamic`` False for the paper's statics).
+        loop_forces: method -> the loop forces along the path
+            (:class:`pkmtorque.dynamics.LoopForces`), where computed.
+        duty: method -> the duty figures along a timed path (:class:`pkmtorque.dynamics.Duty`).
+        static_max_abs: method -> the peak without inertia (gravity only), on a timed path.
     """
 
     name: str
@@ -172,6 +180,27 @@ class PathStudy:
     abscissa: np.ndarray | None = None
     abscissa_label: str = "sample"
     unit: str = "N·m"
+    loads: PathLoads | None = None
+    loop_forces: dict[str, Any] = field(default_factory=dict)
+    duty: dict[str, Any] = field(default_factory=dict)
+    static_max_abs: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def dynamic(self) -> bool:
+        """Whether weights or motion load the actuators beyond the wrench."""
+        return self.loads is not None and self.loads.dynamic
+
+    @property
+    def timed(self) -> bool:
+        """Whether the path has times (velocities, accelerations and duty figures)."""
+        return self.loads is not None and self.loads.timed
+
+    @property
+    def required(self) -> np.ndarray:
+        """(N, m) the wrench the actuators deliver at every sample [N, N·m]."""
+        if self.loads is not None:
+            return self.loads.required
+        return np.broadcast_to(self.wrench, (self.samples, len(self.wrench_components)))
 
     @property
     def samples(self) -> int:
@@ -245,12 +274,37 @@ class PathStudy:
             "sigma_min": float(self.sigma_min.min()),
             "sigma_task": float(self.sigma_task.min()),
         }
+        out.update(self._dynamics_dict())
         if self.lower is not None:
             out["feasible"] = {m: v for m, v in self.feasible.items()}
             out["limits"] = {
                 a: [float(lo), float(hi)]
                 for a, lo, hi in zip(self.actuated, self.lower, self.upper)
             }
+        return out
+
+    def _dynamics_dict(self) -> dict[str, Any]:
+        """The JSON of the weights, inertia, loop forces and duty figures (where computed)."""
+        ld = self.loads
+        out: dict[str, Any] = {
+            "gravity": None if ld is None or ld.gravity is None else ld.gravity.tolist(),
+            "timed": self.timed,
+            "weighs": bool(ld is not None and ld.weighs),
+        }
+        if ld is not None and ld.dynamic:
+            req = ld.required
+            out["required_wrench"] = {
+                "max_abs": dict(zip(self.wrench_components, map(float, np.abs(req).max(0)))),
+            }
+        if ld is not None and ld.grid is not None:
+            out.update(
+                period=ld.grid.period,
+                duration=ld.grid.duration,
+                static_max_abs=dict(self.static_max_abs),
+                duty={m: d.to_dict() for m, d in self.duty.items()},
+            )
+        if self.loop_forces:
+            out["loop_forces"] = {m: f.peaks() for m, f in self.loop_forces.items()}
         return out
 
 
@@ -301,6 +355,10 @@ def run_path(
     info: dict[str, Any] | None = None,
     q0: np.ndarray | None = None,
     label: str = "",
+    gravity: Any = None,
+    times: Any = None,
+    period: float | None = None,
+    loop_forces: bool | None = None,
 ) -> PathStudy:
     """Follow a path and distribute the wrench with every method at every sample.
 
@@ -324,6 +382,14 @@ def run_path(
         info: JSON-ready description of the path (from :func:`make_path`).
         q0: start configuration for the continuation.
         label: prefix of progress labels (e.g. the case name).
+        gravity: (3,) world gravity [m/s²] whose weights the actuators also carry (e.g.
+            ``mech.gravity``); ``None``: weightless, the paper's statics.
+        times: (N,) times of the samples [s] (default: the path's own, a CSV file's time
+            column): the actuators then also carry the inertia, and the study holds the duty
+            figures per method and the static peaks beside the dynamic ones.
+        period: the period of a timed path [s] (default: detected where the path closes).
+        loop_forces: compute the loop forces per method (default: when gravity or times
+            load the mechanism).
 
     Returns:
         The :class:`PathStudy`.
@@ -344,11 +410,18 @@ def run_path(
         else {"kind": p.kind, "samples": len(p), "description": p.describe()}
     )
     pre = f"{label}: " if label else ""
+    if times is None:
+        times = p.times
+    if period is not None and times is None:
+        raise InputError("a period needs the times of the samples", key="period")
     q, j, smin, stask, flags = _track(mech, p.poses, progress, f"{pre}path IK", q0)
     bad = np.flatnonzero(flags != "")
     if bad.size:
         k = int(bad[0])
         raise singularity_error(str(flags[k]), float(smin[k]), float(stask[k]), k)
+    q, loads = path_loads(mech, q, p.poses, w, times=times, period=period, gravity=gravity)
+    if loop_forces is None:
+        loop_forces = loads.dynamic
 
     lo, hi = mech.bounds()
     bounded = bool(np.isfinite(lo).any() or np.isfinite(hi).any())
@@ -371,12 +444,13 @@ def run_path(
         abscissa=x,
         abscissa_label=xlabel,
         unit=effort_unit(mech)[0],
+        loads=loads,
     )
     for k, method in enumerate(methods):
         try:
             d = distribution.distribute(
                 j,
-                w,
+                loads.required,
                 method,
                 lower=lo if bounded else None,
                 upper=hi if bounded else None,
@@ -399,6 +473,7 @@ def run_path(
         st.max_abs[method] = float(row.max())
         st.residual[method] = float(np.max(d.residual))
         st.feasible[method] = bool(np.all(d.feasible)) if bounded else None
+        _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces)
     if not st.tau:
         reasons = "; ".join(f"{m}: {r}" for m, r in st.skipped.items())
         free = ", ".join(n for n, r in distribution.METHODS.items() if not r.square)
@@ -409,6 +484,20 @@ def run_path(
             0.0,
         )
     return st
+
+
+def _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces: bool) -> None:
+    """A method's loop forces and duty figures, and its static peak on a timed path."""
+    if loop_forces or loads.timed:
+        forces, duty = method_loads(mech, q, loads, w, tau)
+        if loop_forces and forces is not None:
+            st.loop_forces[method] = forces
+        if duty is not None:
+            st.duty[method] = duty
+    if loads.static is not None:
+        lo, hi = (st.lower, st.upper) if st.lower is not None else (None, None)
+        d0 = distribution.distribute(st.j, loads.static, method, lower=lo, upper=hi)
+        st.static_max_abs[method] = float(np.max(np.abs(d0.tau)))
 
 
 def _undefined(exc: SingularityError) -> str:
