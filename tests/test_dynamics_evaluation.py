@@ -8,6 +8,7 @@ import pinocchio as pin
 import pytest
 
 import pkmtorque as pk
+from conftest import DATA
 from pkmtorque.dynamics import evaluation as ev
 
 
@@ -78,11 +79,31 @@ def test_mass_matrices_symmetric_and_consistent_with_rnea(stewart):
     assert np.all(np.linalg.eigvalsh(m) > 0)  # every joint moves some mass
 
 
-@pytest.mark.parametrize("n", [3, 40])
-def test_jacobians_equal_pinocchio_per_sample(stewart, n):
-    q, _, _ = _samples(stewart, n, seed=2)
-    jc, je = ev.jacobians(stewart, q)
-    for k in range(n):
-        jc_k, je_k = stewart.jacobians(q[k])
-        np.testing.assert_allclose(jc[k], jc_k, atol=1e-10)
-        np.testing.assert_allclose(je[k], je_k, atol=1e-10)
+@pytest.mark.parametrize("source", ["stewart8", "dual_ur5", DATA / "tilted_2rrr.yaml"])
+def test_tree_terms_against_pinocchio_and_the_loop_jacobian(source):
+    """Point, frame and revolute loops: the wrench rows are W (J_b - J_a), with the null
+    space of the loop Jacobian."""
+    mech = pk.load(source)
+    q, v, a = _samples(mech, 7, seed=2)
+    g = np.array([0.0, -1.0, -9.81])
+    h, jc, je = ev.tree_terms(mech, q, v, a, g)
+    np.testing.assert_allclose(h, ev.generalized_forces(mech, q, v, a, g), atol=1e-10)
+    assert ev.tree_terms(mech, q).h is None
+    data = mech.model.createData()
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for k in range(len(q)):
+        jc_k, je_k = mech.jacobians(q[k])
+        np.testing.assert_allclose(je[k], je_k, atol=1e-12)
+        pin.computeJointJacobians(mech.model, data, q[k])
+        pin.updateFramePlacements(mech.model, data)
+        row = 0
+        for lp in mech.loops:
+            d = pin.getFrameJacobian(mech.model, data, lp.fid_b, lwa) - pin.getFrameJacobian(
+                mech.model, data, lp.fid_a, lwa
+            )
+            w = ev.wrench_rows(lp, data.oMf[lp.fid_a].rotation, data.oMf[lp.fid_b].rotation)
+            np.testing.assert_allclose(jc[k, row : row + lp.size], w @ d, atol=1e-12)
+            row += lp.size
+        null = np.linalg.svd(jc_k)[2][mech.analysis.constraint_rank :].T
+        assert np.abs(jc[k] @ null).max() < 1e-10
+        assert np.linalg.matrix_rank(jc[k], 1e-9) == mech.analysis.constraint_rank

@@ -18,9 +18,9 @@ with the statics identity ``G^T S^T tau = G^T J_e^T (j tau)`` of ``j``::
 so any distribution method holds a dynamic load unchanged:
 ``pk.distribute(j, mech.required_wrench(q, v, a, wrench))``.
 
-- :mod:`.evaluation`: the tree's Jacobians, ``M a + b`` (``pin.rnea``) and ``M`` (``pin.crba``)
-  at N configurations; the gravity vector (:data:`GRAVITY` by default, a mechanism file's
-  ``gravity:`` otherwise).
+- :mod:`.evaluation`: ``M a + b`` (``pin.rnea``), the loops' wrench rows and the task rows,
+  and ``M`` (``pin.crba``) at N configurations; the gravity vector (:data:`GRAVITY` by
+  default, a mechanism file's ``gravity:`` otherwise).
 - :mod:`.inverse`: :func:`required_wrench`; idle motions (a rod spinning between two spherical
   joints) take the accelerations the dynamics impose, ``G_i^T (M a + b) = 0``
   (:func:`dynamic_acceleration`); :func:`internal_forces`, the wrench each loop's joint
@@ -38,7 +38,15 @@ accelerations (tests/test_dynamics_validation.py).
 from __future__ import annotations
 
 from .duty import DUTY_FIELDS, Duty, duty
-from .evaluation import GRAVITY, generalized_forces, gravity_vector, jacobians, mass_matrices
+from .evaluation import (
+    GRAVITY,
+    TreeTerms,
+    generalized_forces,
+    gravity_vector,
+    mass_matrices,
+    tree_terms,
+    wrench_rows,
+)
 from .inverse import (
     LoopForces,
     dynamic_acceleration,
@@ -78,5 +86,7 @@ __all__ = [
     "resolve_gravity",
     "generalized_forces",
     "mass_matrices",
-    "jacobians",
+    "tree_terms",
+    "wrench_rows",
+    "TreeTerms",
 ]

@@ -2,10 +2,10 @@
 
 Everything the dynamics of the loops is built from, evaluated for a batch ``(N, nq)`` at once:
 
-- :func:`jacobians`: the loop Jacobians ``J_c`` (N, nc, nv) and the task rows ``J_e`` (N, m, nv)
-  of the end-effector Jacobian, from the mechanism's vectorised kinematics where it applies
-  (cross-checked against Pinocchio at a few samples, as :meth:`Mechanism.actuation` does) and
-  from Pinocchio sample by sample otherwise;
+- :func:`tree_terms`: ``h = M a + b`` with the loops' *wrench rows* (a row basis of the loop
+  Jacobian ``J_c`` in which the multipliers are the loops' forces and moments) and the task
+  rows ``J_e`` of the end-effector Jacobian, (N, nc, nv) and (N, m, nv): Pinocchio's C++ per
+  sample, the rows assembled for all samples at once;
 - :func:`generalized_forces`: ``h = M(q) a + b(q, v)`` (N, nv) with gravity, by Pinocchio's
   recursive Newton-Euler algorithm (``pin.rnea``, one C++ call per sample);
 - :func:`mass_matrices`: ``M(q)`` (N, nv, nv) by ``pin.crba`` (symmetrised);
@@ -20,29 +20,36 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
+from ..actuation import square_rows
 from ..errors import ShapeError, as_float_array
+from ..loops import FrameLoop, LoopConstraint, PointLoop
 
 if TYPE_CHECKING:  # annotations only
     from ..mechanism import Mechanism
 
 __all__ = [
     "GRAVITY",
+    "TreeTerms",
     "gravity_vector",
     "motion_array",
-    "jacobians",
+    "tree_terms",
+    "wrench_rows",
+    "square_rows_of",
     "generalized_forces",
     "mass_matrices",
 ]
 
 #: the default world gravity [m/s²] (a mechanism file's ``gravity:`` replaces it)
 GRAVITY = (0.0, 0.0, -9.81)
-#: batches at least this long take the vectorised kinematics (when supported)
+#: batches at least this long take the vectorised kinematics where it applies
 BATCH_MIN = 16
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_I6 = np.eye(6)
 
 
 def gravity_vector(value: Any, key: str = "gravity") -> np.ndarray:
@@ -129,20 +136,151 @@ def mass_matrices(mech: Mechanism, qs: np.ndarray) -> np.ndarray:
     return out
 
 
-def jacobians(mech: Mechanism, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Loop Jacobians (N, nc, nv) and task rows of the end-effector Jacobian (N, m, nv).
+class TreeTerms(NamedTuple):
+    """The spanning tree's terms at N configurations (see :func:`tree_terms`).
 
-    The vectorised kinematics (``mech.batch``) serves batches of :data:`BATCH_MIN` or more
-    where it is supported and agrees with Pinocchio at a few samples; Pinocchio, sample by
-    sample, serves the rest.
+    Attributes:
+        h: (N, nv) ``M a + b(q, v)`` under gravity, or ``None`` where not asked for.
+        jc: (N, nc, nv) the loops' *wrench rows*: per loop, ``W_l (J_b - J_a)`` with ``W_l``
+            ``[I 0]`` for a point loop, ``I_6`` for a frame loop and the loop's own rotation
+            rows for a revolute one (:func:`wrench_rows`); the same null space as the loop
+            Jacobian, and ``W_l^T lambda_l`` is the wrench on frame b's body.
+        je: (N, m, nv) the task rows of the end-effector Jacobian.
     """
-    n = len(qs)
-    if n >= BATCH_MIN and mech.batch.supported:
-        jc, je = mech.batch.jacobians(qs)
-        if mech.cross_check(qs, jc, je, samples=5):
-            return jc, je
-    jc = np.empty((n, mech.nc, mech.nv))
-    je = np.empty((n, len(mech.task), mech.nv))
-    for k in range(n):
-        jc[k], je[k] = mech.jacobians(qs[k])
-    return jc, je
+
+    h: np.ndarray | None
+    jc: np.ndarray
+    je: np.ndarray
+
+
+def wrench_rows(lp: LoopConstraint, ra: np.ndarray, rb: np.ndarray) -> np.ndarray:
+    """``W`` (size, 6) of a loop: its rows are ``W (J_b - J_a)`` and ``W^T lambda`` the
+    wrench (force, moment; world axes, about frame b's origin) on frame b's body.
+
+    A point loop's rows are the relative velocity of the origins (``W = [I 0]``), a frame
+    loop's the relative twist (``W = I``: the loop Jacobian's rotation rows are these times
+    the invertible ``Jlog3 R_b^T``, the same constraint), a revolute loop's its own rows
+    (which depend on the frames' rotations ``ra``, ``rb``).
+    """
+    if isinstance(lp, PointLoop):
+        return _I6[:3]
+    if isinstance(lp, FrameLoop):
+        return _I6
+    return lp.jacobian(ra, rb, _I6)
+
+
+def _support_columns(model: pin.Model, jid: int) -> np.ndarray:
+    """The velocity columns of the joints from the root to joint ``jid``, sorted."""
+    cols: list[int] = []
+    while jid > 0:
+        jm = model.joints[jid]
+        cols += range(jm.idx_v, jm.idx_v + jm.nv)
+        jid = model.parents[jid]
+    return np.array(sorted(cols), dtype=int)
+
+
+def _frame_rows(jw: np.ndarray, r_j: np.ndarray, p_j: np.ndarray, offset: np.ndarray, cols):
+    """A frame's LOCAL_WORLD_ALIGNED Jacobian on its support columns, (N, 6, k), from the
+    WORLD joint Jacobian jw (N, 6, nv) and its joint's world rotation r_j and position p_j:
+    ``[J_lin - p x J_ang; J_ang]`` at the frame's position ``p = p_j + r_j offset``."""
+    p = p_j
+    if offset.any():
+        p = p_j + r_j[:, :, 0] * offset[0] + r_j[:, :, 1] * offset[1] + r_j[:, :, 2] * offset[2]
+    sub = jw[:, :, cols]
+    v, w = sub[:, :3], sub[:, 3:]
+    px, py, pz = (p[:, i, None] for i in range(3))
+    lin = np.stack(
+        [
+            v[:, 0] - (py * w[:, 2] - pz * w[:, 1]),
+            v[:, 1] - (pz * w[:, 0] - px * w[:, 2]),
+            v[:, 2] - (px * w[:, 1] - py * w[:, 0]),
+        ],
+        axis=1,
+    )
+    return np.concatenate([lin, w], axis=1)
+
+
+def tree_terms(
+    mech: Mechanism,
+    qs: np.ndarray,
+    vs: np.ndarray | None = None,
+    accs: np.ndarray | None = None,
+    gravity: np.ndarray | None = None,
+) -> TreeTerms:
+    """``h = M a + b`` (with velocities, accelerations and gravity given), the loops' wrench
+    rows and the task rows at N configurations.
+
+    Per sample only Pinocchio's C++ runs, and its results are copied out whole:
+    ``rnea``, ``computeJointJacobians`` (the WORLD joint Jacobian ``J_w``, all columns) and the
+    placement of every joint that carries a loop or task frame. A frame's
+    LOCAL_WORLD_ALIGNED Jacobian is then ``[J_w,lin - [p]x J_w,ang; J_w,ang]`` on its support's
+    columns (p its world position), for all samples at once.
+    """
+    model = mech.model
+    data = model.createData()
+    n, nv = len(qs), model.nv
+    fids = sorted({f for lp in mech.loops for f in (lp.fid_a, lp.fid_b)} | set(mech.task_map.fids))
+    joints = sorted({model.frames[f].parentJoint for f in fids})
+    where = {j: i for i, j in enumerate(joints)}
+    info = {}
+    for f in fids:
+        fr = model.frames[f]
+        info[f] = (
+            where[fr.parentJoint],
+            np.array(fr.placement.translation),
+            np.array(fr.placement.rotation),
+            _support_columns(model, fr.parentJoint),
+        )
+    want_h = vs is not None
+    h = np.empty((n, nv)) if want_h else None
+    jc = np.zeros((n, mech.nc, nv))
+    je = np.empty((n, len(mech.task), nv))
+    chunk = 512
+    with _gravity(model, np.zeros(3) if gravity is None else gravity):
+        for c0 in range(0, n, chunk):
+            c1 = min(n, c0 + chunk)
+            jw = np.empty((c1 - c0, 6, nv))
+            place = np.empty((c1 - c0, len(joints), 4, 4))
+            for k in range(c0, c1):
+                if want_h:
+                    h[k] = pin.rnea(model, data, qs[k], vs[k], accs[k])
+                pin.computeJointJacobians(model, data, qs[k])
+                jw[k - c0] = data.J
+                for i, j in enumerate(joints):
+                    place[k - c0, i] = data.oMi[j].homogeneous
+            rows = {}
+            for f, (g, offset, _, cols) in info.items():
+                rows[f] = _frame_rows(jw, place[:, g, :3, :3], place[:, g, :3, 3], offset, cols)
+            out = jc[c0:c1]
+            r0 = 0
+            for lp in mech.loops:
+                (_, _, rot_a, cols_a), (_, _, rot_b, cols_b) = info[lp.fid_a], info[lp.fid_b]
+                if isinstance(lp, (PointLoop, FrameLoop)):
+                    out[:, r0 : r0 + lp.size, cols_b] += rows[lp.fid_b][:, : lp.size]
+                    out[:, r0 : r0 + lp.size, cols_a] -= rows[lp.fid_a][:, : lp.size]
+                else:  # the loop's own rows depend on the frames' rotations
+                    d = np.zeros((c1 - c0, 6, nv))
+                    d[:, :, cols_b] += rows[lp.fid_b]
+                    d[:, :, cols_a] -= rows[lp.fid_a]
+                    ga, gb = info[lp.fid_a][0], info[lp.fid_b][0]
+                    ra, rb = place[:, ga, :3, :3] @ rot_a, place[:, gb, :3, :3] @ rot_b
+                    out[:, r0 : r0 + lp.size] = lp.jacobian(ra, rb, d)
+                r0 += lp.size
+            j6 = []
+            for f in mech.task_map.fids:
+                d = np.zeros((c1 - c0, 6, nv))
+                d[:, :, info[f][3]] = rows[f]
+                j6.append(d)
+            je[c0:c1] = mech.task_map.twist_rows(j6)
+    return TreeTerms(h, jc, je)
+
+
+def square_rows_of(mech: Mechanism) -> np.ndarray:
+    """Rows of ``[wrench rows; task rows]`` that form a square nonsingular system at the
+    seed (empty with idle motions, or where a task row would be dropped): the rows of the
+    fast solves along a path."""
+    if mech.idle != 0:
+        return np.zeros(0, int)
+    t = tree_terms(mech, mech.q0[None])
+    rows = square_rows(np.vstack([t.jc[0], t.je[0]]))
+    return rows if np.sum(rows >= mech.nc) == len(mech.task) else np.zeros(0, int)

@@ -28,11 +28,12 @@ the ``a`` given.
 **Loop forces**: with the torques known, (1) gives the multipliers,
 ``J_c^T lambda = M a' + b - S^T tau + J_e^T w`` (least squares, minimum norm: where the loop
 equations are dependent, e.g. a planar mechanism's point loops out of the plane, the reaction
-along the dependent directions is statically indeterminate and reported as zero).
-``J_c^T lambda = sum_l (J_b - J_a)^T L_l^T lambda_l`` for loop l with ``J_l = L_l (J_b - J_a)``,
-so ``L_l^T lambda_l`` is the wrench (force, moment; world axes, about frame b's origin) that
-the loop's joint exerts on frame b's body (and its opposite on frame a's):
-:func:`internal_forces`.
+along the dependent directions is statically indeterminate and reported as zero). The loops'
+rows are taken as *wrench rows* ``W_l (J_b - J_a)`` (the relative velocity of a point loop's
+origins, the relative twist of a frame loop, a revolute loop's own rows; the same
+constraints as the loop Jacobian, see :mod:`.evaluation`), so that ``W_l^T lambda_l`` is the
+wrench (force, moment; world axes, about frame b's origin) the loop's joint exerts on frame
+b's body, and its opposite on frame a's: :func:`internal_forces`.
 """
 
 from __future__ import annotations
@@ -42,15 +43,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..actuation import square_rows
 from ..errors import ShapeError, as_float_array
-from ..loops import PointLoop
+from ..loops import FrameLoop, PointLoop
 from .evaluation import (
-    generalized_forces,
     gravity_vector,
-    jacobians,
     mass_matrices,
     motion_array,
+    square_rows_of,
+    tree_terms,
+    wrench_rows,
 )
 
 if TYPE_CHECKING:  # annotations only
@@ -63,8 +64,6 @@ __all__ = [
     "internal_forces",
     "resolve_gravity",
 ]
-
-_I6 = np.eye(6)
 
 
 def resolve_gravity(mech: Mechanism, gravity: Any) -> np.ndarray:
@@ -125,11 +124,7 @@ class _Projection:
     def __init__(self, mech: Mechanism, jc: np.ndarray, je: np.ndarray):
         self.m = je.shape[1]
         self.idle_basis: np.ndarray | None = None
-        rows = np.zeros(0, int)
-        if mech.idle == 0:
-            rows = square_rows(np.vstack(mech.jacobians(mech.q0)))
-            if np.sum(rows >= mech.nc) != self.m:
-                rows = np.zeros(0, int)
+        rows = square_rows_of(mech)
         self.square = rows.size > 0
         if self.square:
             self.a_t = np.swapaxes(np.concatenate([jc, je], axis=1)[:, rows], 1, 2)
@@ -181,8 +176,7 @@ def _idle_correction(mech, proj: _Projection, inp: _Inputs, h: np.ndarray):
 def _dynamics(mech: Mechanism, inp: _Inputs):
     """(projection, h', a') for checked inputs: the generalised forces with the idle parts
     of the acceleration the dynamics impose."""
-    h = generalized_forces(mech, inp.q, inp.v, inp.a, inp.g)
-    jc, je = jacobians(mech, inp.q)
+    h, jc, je = tree_terms(mech, inp.q, inp.v, inp.a, inp.g)
     proj = _Projection(mech, jc, je)
     h, acc = _idle_correction(mech, proj, inp, h)
     return proj, h, acc, jc, je
@@ -253,7 +247,9 @@ class LoopForces:
         force: (N, L, 3) force on frame b's body from frame a's, world axes [N].
         moment: (N, L, 3) moment on frame b's body about frame b's origin, world axes [N·m]
             (zero for point loops).
-        multipliers: (N, nc) the loop multipliers lambda (rows of the loop residual).
+        multipliers: (N, nc) the loop multipliers lambda in the loops' wrench rows
+            (:func:`pkmtorque.dynamics.evaluation.wrench_rows`: the force of a point loop,
+            force and moment of a frame loop, a revolute loop's own rows).
         residual: (N,) relative residual of ``J_c^T lambda = M a' + b - S^T tau + J_e^T w``:
             small when the torques hold the motion (``j tau == required_wrench``), large
             otherwise.
@@ -350,13 +346,14 @@ def internal_forces(
     for k, lp in enumerate(mech.loops):
         lam_l = lam[:, row : row + lp.size]
         row += lp.size
-        if isinstance(lp, PointLoop):
-            force[:, k] = lam_l
+        if isinstance(lp, (PointLoop, FrameLoop)):  # the multipliers are the wrench
+            force[:, k] = lam_l[:, :3]
+            moment[:, k] = lam_l[:, 3:] if lp.size == 6 else 0.0
             continue
-        for s in range(n):  # the loop's L (size, 6) depends on its frames' rotations
+        for s in range(n):  # W (size, 6) depends on the frames' rotations
             ra = mech.frame_placement(inp.q[s], lp.fid_a).rotation
             rb = mech.frame_placement(inp.q[s], lp.fid_b).rotation
-            wr = lp.jacobian(ra, rb, _I6).T @ lam_l[s]
+            wr = wrench_rows(lp, ra, rb).T @ lam_l[s]
             force[s, k], moment[s, k] = wr[:3], wr[3:]
     return LoopForces(
         tuple(lp.name for lp in mech.loops),

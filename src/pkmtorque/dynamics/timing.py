@@ -13,14 +13,18 @@ derivatives:
    origin is Pinocchio's acceleration exactly (the chart's correction ``-1/2 ad(v) v``
    vanishes). A **periodic** path (see :class:`TimeGrid`) uses centred stencils that wrap
    around; an open one shifts the stencils at its ends.
-2. **Loop consistency.** ``v`` solves ``[J_c; J_e] v = [0; J_e v_fd]`` and ``a`` solves
-   ``[J_c; J_e] a = [-dJ_c/dt v; J_e a_fd]`` (minimum norm): the loops stay closed to
-   machine precision (``J_c v = 0``, ``J_c a + dJ_c/dt v = 0``), the task twist and its
-   acceleration are the differentiated ones, and idle motions get no velocity and no
-   acceleration (their accelerations under load come from the dynamics:
-   :func:`pkmtorque.dynamics.dynamic_acceleration`). The drift ``dJ_c/dt v`` comes from the
-   frames' classical accelerations (``pin.getFrameClassicalAcceleration`` at ``a = 0``) and,
-   for loops with a rotation part, the rate of the loop's own rotation rows.
+2. **Loop consistency.** With the loops' wrench rows ``W J`` (a row basis of the loop
+   Jacobian ``J_c``: :func:`~.evaluation.wrench_rows`), ``v`` solves
+   ``[W J; J_e] v = [0; J_e v_fd]`` and ``a`` solves ``[W J; J_e] a = [-d(W J)/dt v; J_e a_fd]``
+   (minimum norm): the loops stay closed to machine precision (``J_c v = 0``,
+   ``J_c a + dJ_c/dt v = 0``), the task twist and its acceleration are the differentiated
+   ones, and idle motions get no velocity and no acceleration (their accelerations under
+   load come from the dynamics: :func:`pkmtorque.dynamics.dynamic_acceleration`). The drift
+   comes from the frames' classical accelerations (``pin.getFrameClassicalAcceleration`` at
+   ``a = 0``) and, for a revolute loop, the rate of its rotation rows.
+3. **Refinement.** Given the poses, the configurations are first refined by Newton steps to
+   rounding (:func:`polish`): the noise of a path solved to 1e-10 would reach a second time
+   derivative amplified by 1/dt².
 """
 
 from __future__ import annotations
@@ -33,8 +37,8 @@ import pinocchio as pin
 
 from ..actuation import square_rows
 from ..errors import InputError, ShapeError, as_float_array
-from ..loops import PointLoop
-from .evaluation import BATCH_MIN, jacobians
+from ..loops import FrameLoop, PointLoop
+from .evaluation import BATCH_MIN, square_rows_of, tree_terms, wrench_rows
 
 if TYPE_CHECKING:  # annotations only
     from ..mechanism import Mechanism
@@ -55,7 +59,6 @@ STENCIL = 7
 #: a path closes when its last sample is within this many median steps of its first
 CLOSE_STEPS = 1.5
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_I6 = np.eye(6)
 
 
 @dataclass(frozen=True)
@@ -271,54 +274,52 @@ def _finite_differences(mech: Mechanism, q: np.ndarray, grid: TimeGrid, size: in
 
 
 def _loop_drift(mech: Mechanism, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``dJ_c/dt v`` (N, nc): the loop residuals' second derivative at zero acceleration."""
+    """``d(W J)/dt v`` (N, nc) of the loops' wrench rows ``W (J_b - J_a)`` (see
+    :func:`~.evaluation.wrench_rows`) at zero acceleration: ``W (A_b - A_a)`` from the frames'
+    classical accelerations, plus, for a revolute loop, ``dW/dt (V_b - V_a)`` (its rows turn
+    with the frames)."""
     model = mech.model
     data = model.createData()
     zero = np.zeros(mech.nv)
     out = np.zeros((len(q), mech.nc))
-    rotating = [not isinstance(lp, PointLoop) for lp in mech.loops]
+    turning = [not isinstance(lp, (PointLoop, FrameLoop)) for lp in mech.loops]
     for k in range(len(q)):
         pin.forwardKinematics(model, data, q[k], v[k], zero)
-        if any(rotating):
+        if any(turning):
             pin.updateFramePlacements(model, data)
         row = 0
-        for lp, rot in zip(mech.loops, rotating):
+        for lp, turns in zip(mech.loops, turning):
             acc = (
                 pin.getFrameClassicalAcceleration(model, data, lp.fid_b, _LWA).vector
                 - pin.getFrameClassicalAcceleration(model, data, lp.fid_a, _LWA).vector
             )
-            if not rot:
-                out[k, row : row + 3] = acc[:3]
+            if not turns:
+                out[k, row : row + lp.size] = acc[: lp.size]
             else:
                 va = pin.getFrameVelocity(model, data, lp.fid_a, _LWA)
                 vb = pin.getFrameVelocity(model, data, lp.fid_b, _LWA)
                 ra, rb = data.oMf[lp.fid_a].rotation, data.oMf[lp.fid_b].rotation
-                # the rate of the loop's rows L(R_a, R_b) along the frames' own rotation
+                # the rate of W(R_a, R_b) along the frames' own rotation (central difference)
                 eps = 1e-5 / max(np.linalg.norm(va.angular), np.linalg.norm(vb.angular), 1e-5)
-                lp_, lm = (
-                    lp.jacobian(
+                w_plus, w_minus = (
+                    wrench_rows(
+                        lp,
                         pin.exp3(s * eps * va.angular) @ ra,
                         pin.exp3(s * eps * vb.angular) @ rb,
-                        _I6,
                     )
                     for s in (1.0, -1.0)
                 )
-                l_dot = (lp_ - lm) / (2 * eps)
-                out[k, row : row + lp.size] = lp.jacobian(ra, rb, _I6) @ acc + l_dot @ (
+                w_dot = (w_plus - w_minus) / (2 * eps)
+                out[k, row : row + lp.size] = wrench_rows(lp, ra, rb) @ acc + w_dot @ (
                     vb.vector - va.vector
                 )
             row += lp.size
     return out
 
 
-def _solver(mech: Mechanism, a: np.ndarray):
-    """A function rhs (N, nc + m) -> minimum-norm solutions (N, nv) of a x = rhs, for the
-    system matrices a (N, nc + m, nv) of the loops and the task."""
-    rows = np.zeros(0, int)
-    if mech.idle == 0:
-        rows = square_rows(np.vstack(mech.jacobians(mech.q0)))
-        if np.sum(rows >= mech.nc) != len(mech.task):
-            rows = np.zeros(0, int)
+def _solver(mech: Mechanism, a: np.ndarray, rows: np.ndarray):
+    """A function rhs (N, k) -> minimum-norm solutions (N, nv) of a x = rhs, for system
+    matrices a (N, k, nv); ``rows``: a square nonsingular subset of the rows, if any."""
     if rows.size:
         a_sq = a[:, rows]
         return lambda rhs: np.linalg.solve(a_sq, rhs[:, rows, None])[..., 0]
@@ -342,6 +343,16 @@ def _ik_system(mech: Mechanism, q: np.ndarray, poses: np.ndarray):
     return f, a
 
 
+def _ik_rows(mech: Mechanism) -> np.ndarray:
+    """Rows of the IK system [loop residual; task error] square and nonsingular at the
+    seed (empty with idle motions)."""
+    if mech.idle != 0:
+        return np.zeros(0, int)
+    err, jt = mech.task_error(mech.q0, mech.pose(mech.q0))
+    rows = square_rows(np.vstack([mech.loop_jacobian(mech.q0), jt]))
+    return rows if np.sum(rows >= mech.nc) == len(mech.task) else np.zeros(0, int)
+
+
 def polish(mech: Mechanism, q: np.ndarray, poses: np.ndarray, steps: int = 3) -> np.ndarray:
     """Newton steps on the IK equations at every sample, down to rounding.
 
@@ -355,7 +366,7 @@ def polish(mech: Mechanism, q: np.ndarray, poses: np.ndarray, steps: int = 3) ->
         err = np.abs(f).max(axis=1)
         if err.max() < 1e-15:
             break
-        dq = -_solver(mech, a)(f)
+        dq = -_solver(mech, a, _ik_rows(mech))(f)
         dq[err < 1e-15] = 0.0
         if mech.batch.supported:
             q_new = mech.batch.integrate(q, dq)
@@ -429,8 +440,8 @@ def timed_derivatives(
             )
         qs = polish(mech, qs, targets)
     v_fd, a_fd = _finite_differences(mech, qs, grid, int(stencil))
-    jc, je = jacobians(mech, qs)
-    solve = _solver(mech, np.concatenate([jc, je], axis=1))
+    _, jc, je = tree_terms(mech, qs)
+    solve = _solver(mech, np.concatenate([jc, je], axis=1), square_rows_of(mech))
     zeros = np.zeros((len(qs), mech.nc))
     v = solve(np.concatenate([zeros, (je @ v_fd[..., None])[..., 0]], axis=1))
     drift = _loop_drift(mech, qs, v)
