@@ -5,7 +5,8 @@ rows the wrench fx fy fz [N], mx my mz [N·m] on the box about its centre, colum
 joint torques [N·m], left arm first), the mobility report, the torques of both arms for a
 vertical load at the symmetric seed (equal by symmetry), then the peak joint torque along the
 YAML's ``study`` circle for every distribution method (min-norm, min-max, and non-redundant:
-the left arm alone, the right arm limp). Gravity is ignored: only the external wrench counts.
+the left arm alone, the right arm limp). Statics of the external wrench only, as in the
+paper: examples/dual_arm_dynamics.py adds the weights of the arms and the box and the inertia.
 """
 
 from __future__ import annotations

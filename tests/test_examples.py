@@ -17,6 +17,7 @@ EXPECT = {
     "stewart8.py": ["Plucker", "minmax", "minnorm"],
     "delta4.py": ["idle", "minmax", "minnorm"],
     "dual_arm.py": ["minmax", "minnorm", "left"],
+    "dual_arm_dynamics.py": ["static peak", "minmax", "positive work", "weld force", "energy"],
 }
 
 
