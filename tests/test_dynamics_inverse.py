@@ -9,6 +9,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import pkmtorque as pk
 from conftest import DATA
@@ -213,3 +215,39 @@ def test_frame_loops_transmit_moments(mechs):
     lf = dynamics.internal_forces(mech, q, tau)
     assert lf.check() == []
     assert np.abs(lf.moment).max() > 0.1  # welds carry moments [N·m]
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    g=st.lists(st.floats(-20, 20), min_size=3, max_size=3),
+    w=st.lists(st.floats(-100, 100), min_size=6, max_size=6),
+    seed=st.integers(0, 2**16),
+)
+def test_required_wrench_properties(mechs, g, w, seed):
+    """For any gravity, wrench and loop-consistent motion: affine in the wrench, linear in
+    the gravity at rest, and the virtual power of the inertial part is that of M a' + b."""
+    mech = mechs["dual_ur5"]
+    rng = np.random.default_rng(seed)
+    q = mech.q0
+    gb = scipy.linalg.null_space(mech.loop_jacobian(q), rcond=1e-9)
+    v, a = gb @ rng.normal(size=gb.shape[1]), gb @ rng.normal(size=gb.shape[1])
+    w = np.array(w)
+    base = mech.required_wrench(q, v, a, None, g)
+    np.testing.assert_allclose(
+        mech.required_wrench(q, v, a, w, g), base + w, atol=1e-9 * (1 + np.abs(w).max())
+    )
+    rest = mech.required_wrench(q, gravity=g)
+    np.testing.assert_allclose(
+        mech.required_wrench(q, gravity=2 * np.array(g)),
+        2 * rest,
+        atol=1e-9 * (1 + np.abs(rest).max()),
+    )
+    model = pin.Model(mech.model)
+    model.gravity = pin.Motion(np.array(g), np.zeros(3))
+    h = pin.rnea(model, model.createData(), q, v, a)
+    u = gb @ rng.normal(size=gb.shape[1])
+    assert abs(base @ (mech.task_jacobian(q) @ u) - h @ u) <= 1e-9 * (
+        1 + np.abs(h).max() * np.abs(u).max()
+    )

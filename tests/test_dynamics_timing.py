@@ -8,6 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import pkmtorque as pk
 from conftest import DATA
@@ -197,3 +199,20 @@ def test_stencil_is_checked(mechs):
     with pytest.raises(pk.InputError) as e:
         dynamics.timed_derivatives(mech, np.tile(mech.q0, (5, 1)), np.arange(5.0), stencil=2)
     assert e.value.key == "stencil"
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    nodes=st.lists(st.floats(-1, 1), min_size=3, max_size=8, unique=True),
+    coef=st.lists(st.floats(-10, 10), min_size=1, max_size=3),
+)
+def test_fd_weights_property(nodes, coef):
+    """Any distinct nodes: exact derivatives of polynomials of degree below their number."""
+    x = np.array(sorted(nodes))
+    assume(np.min(np.diff(x)) > 0.05)
+    c = np.array(coef)
+    w = timing.fd_weights(x[None], 2)[0]
+    f = np.polyval(c, x)
+    for d in range(3):
+        want = np.polyval(np.polyder(c, d), 0.0) if d < len(c) else 0.0
+        assert abs(w[:, d] @ f - want) <= 1e-6 * (1 + np.abs(c).max())

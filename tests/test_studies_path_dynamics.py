@@ -72,6 +72,7 @@ def test_timed_study_distributes_the_required_wrench(vertical, timed_study):
         )
         assert st.loop_forces[m].check() == [] and st.duty[m].check() == []
         np.testing.assert_allclose(st.duty[m].peak, st.peaks[m], rtol=1e-12)
+    assert st.check() == []
     # static peaks beside the dynamic ones: gravity only
     static = studies.run_path(
         vertical, st.poses, [0.0, -1.0, 0.0], "minnorm,minmax", gravity=vertical.gravity

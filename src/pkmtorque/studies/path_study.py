@@ -249,9 +249,9 @@ class PathStudy:
                 if mm > v * (1 + rtol) + 1e-300:
                     problems.append(f"minmax peak {mm!r} exceeds {m} peak {v!r}")
         for m, r in self.residual.items():
-            scale = max(1.0, float(np.abs(self.wrench).max()))
+            scale = max(1.0, float(np.abs(self.required).max()))
             if r > 1e-8 * scale:
-                problems.append(f"{m}: residual {r:.3g} of j tau = w")
+                problems.append(f"{m}: residual {r:.3g} of j tau = w (the required wrench)")
         return problems
 
     def to_dict(self) -> dict[str, Any]:
