@@ -86,7 +86,7 @@ def test_tree_terms_against_pinocchio_and_the_loop_jacobian(source):
     mech = pk.load(source)
     q, v, a = _samples(mech, 7, seed=2)
     g = np.array([0.0, -1.0, -9.81])
-    h, jc, je = ev.tree_terms(mech, q, v, a, g)
+    h, jc, je, _ = ev.tree_terms(mech, q, v, a, g)
     np.testing.assert_allclose(h, ev.generalized_forces(mech, q, v, a, g), atol=1e-10)
     assert ev.tree_terms(mech, q).h is None
     data = mech.model.createData()
@@ -98,11 +98,14 @@ def test_tree_terms_against_pinocchio_and_the_loop_jacobian(source):
         pin.updateFramePlacements(mech.model, data)
         row = 0
         for lp in mech.loops:
-            d = pin.getFrameJacobian(mech.model, data, lp.fid_b, lwa) - pin.getFrameJacobian(
-                mech.model, data, lp.fid_a, lwa
+            frame = lp.type == "frame"  # a weld's rows: the relative twist, WORLD coordinates
+            ref = pin.ReferenceFrame.WORLD if frame else lwa
+            d = pin.getFrameJacobian(mech.model, data, lp.fid_b, ref) - pin.getFrameJacobian(
+                mech.model, data, lp.fid_a, ref
             )
-            w = ev.wrench_rows(lp, data.oMf[lp.fid_a].rotation, data.oMf[lp.fid_b].rotation)
-            np.testing.assert_allclose(jc[k, row : row + lp.size], w @ d, atol=1e-12)
+            if not frame:
+                d = ev.wrench_rows(lp, data.oMf[lp.fid_a].rotation, data.oMf[lp.fid_b].rotation) @ d
+            np.testing.assert_allclose(jc[k, row : row + lp.size], d, atol=1e-12)
             row += lp.size
         null = np.linalg.svd(jc_k)[2][mech.analysis.constraint_rank :].T
         assert np.abs(jc[k] @ null).max() < 1e-10

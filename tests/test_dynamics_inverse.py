@@ -251,3 +251,23 @@ def test_required_wrench_properties(mechs, g, w, seed):
     assert abs(base @ (mech.task_jacobian(q) @ u) - h @ u) <= 1e-9 * (
         1 + np.abs(h).max() * np.abs(u).max()
     )
+
+
+def test_a_revolute_loop_transmits_no_moment_about_its_axis():
+    """The tilted 2-RRR closes by a revolute loop. Planar, its loop equations are dependent:
+    the moments across the joint (out of the plane) are statically indeterminate, reported
+    as zero; none is ever reported about the joint's axis."""
+    mech = pk.load(DATA / "tilted_2rrr.yaml")
+    assert mech.loops[0].type == "revolute"
+    q, v, a = _state(mech, 5, seed=8)
+    tau = pk.distribute(
+        mech.actuation_matrix(q), mech.required_wrench(q, v, a, [1.0, -2.0, 0.1])
+    ).tau
+    lf = dynamics.internal_forces(mech, q, tau, v, a, [1.0, -2.0, 0.1])
+    assert lf.check() == [] and lf.residual.max() < 1e-10
+    for k in range(5):
+        zb = mech.frame_placement(q[k], mech.loops[0].fid_b).rotation[:, 2]
+        m = lf.moment[k, 0]
+        assert abs(m @ zb) <= 1e-9 * max(1.0, np.linalg.norm(m))
+    assert not lf.determinate
+    assert np.abs(lf.force).max() > 0.1

@@ -141,31 +141,32 @@ class TreeTerms(NamedTuple):
 
     Attributes:
         h: (N, nv) ``M a + b(q, v)`` under gravity, or ``None`` where not asked for.
-        jc: (N, nc, nv) the loops' *wrench rows*: per loop, ``W_l (J_b - J_a)`` with ``W_l``
-            ``[I 0]`` for a point loop, ``I_6`` for a frame loop and the loop's own rotation
-            rows for a revolute one (:func:`wrench_rows`); the same null space as the loop
-            Jacobian, and ``W_l^T lambda_l`` is the wrench on frame b's body.
+        jc: (N, nc, nv) the loops' *wrench rows* (:func:`wrench_rows`): a row basis of the
+            loop Jacobian (the same null space) in which the multipliers are the loops'
+            forces and moments.
         je: (N, m, nv) the task rows of the end-effector Jacobian.
+        origins: (N, L, 3) the world position of every loop's frame b [m], where asked for.
     """
 
     h: np.ndarray | None
     jc: np.ndarray
     je: np.ndarray
+    origins: np.ndarray | None = None
 
 
 def wrench_rows(lp: LoopConstraint, ra: np.ndarray, rb: np.ndarray) -> np.ndarray:
-    """``W`` (size, 6) of a loop: its rows are ``W (J_b - J_a)`` and ``W^T lambda`` the
-    wrench (force, moment; world axes, about frame b's origin) on frame b's body.
+    """``W`` (size, 6) of a point or revolute loop: its rows are ``W (J_b - J_a)`` (frames'
+    LOCAL_WORLD_ALIGNED Jacobians) and ``W^T lambda`` is the wrench (force, moment; world
+    axes, about frame b's origin) on frame b's body.
 
-    A point loop's rows are the relative velocity of the origins (``W = [I 0]``), a frame
-    loop's the relative twist (``W = I``: the loop Jacobian's rotation rows are these times
-    the invertible ``Jlog3 R_b^T``, the same constraint), a revolute loop's its own rows
-    (which depend on the frames' rotations ``ra``, ``rb``).
+    A point loop's rows are the relative velocity of the origins (``W = [I 0]``), a revolute
+    loop's its own rows (which depend on the frames' rotations ``ra``, ``rb``). A frame loop's
+    rows are the relative twist of its two bodies in WORLD coordinates, ``J_w,b - J_w,a``
+    (the loop Jacobian's rows times an invertible matrix: the same constraint): its
+    multipliers are the force and the moment about the world origin.
     """
     if isinstance(lp, PointLoop):
         return _I6[:3]
-    if isinstance(lp, FrameLoop):
-        return _I6
     return lp.jacobian(ra, rb, _I6)
 
 
@@ -179,13 +180,10 @@ def _support_columns(model: pin.Model, jid: int) -> np.ndarray:
     return np.array(sorted(cols), dtype=int)
 
 
-def _frame_rows(jw: np.ndarray, r_j: np.ndarray, p_j: np.ndarray, offset: np.ndarray, cols):
+def _frame_rows(jw: np.ndarray, p: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """A frame's LOCAL_WORLD_ALIGNED Jacobian on its support columns, (N, 6, k), from the
-    WORLD joint Jacobian jw (N, 6, nv) and its joint's world rotation r_j and position p_j:
-    ``[J_lin - p x J_ang; J_ang]`` at the frame's position ``p = p_j + r_j offset``."""
-    p = p_j
-    if offset.any():
-        p = p_j + r_j[:, :, 0] * offset[0] + r_j[:, :, 1] * offset[1] + r_j[:, :, 2] * offset[2]
+    WORLD joint Jacobian jw (N, 6, nv) and its world position p (N, 3):
+    ``[J_w,lin - p x J_w,ang; J_w,ang]``."""
     sub = jw[:, :, cols]
     v, w = sub[:, :3], sub[:, 3:]
     px, py, pz = (p[:, i, None] for i in range(3))
@@ -200,79 +198,124 @@ def _frame_rows(jw: np.ndarray, r_j: np.ndarray, p_j: np.ndarray, offset: np.nda
     return np.concatenate([lin, w], axis=1)
 
 
+class _FrameInfo(NamedTuple):
+    joint: int  # position of the parent joint in the list of read joints (-1: not read)
+    offset: np.ndarray  # the frame's position in its joint's frame [m]
+    rotation: np.ndarray  # and its rotation
+    cols: np.ndarray  # the velocity columns of its support
+
+
+def _frames(mech: Mechanism, origins: bool):
+    """Per frame of a loop or the task, its :class:`_FrameInfo`; and the joints whose
+    placement must be read: those carrying a task frame, a point or revolute loop's frames,
+    and with ``origins`` the frames b of frame loops."""
+    model = mech.model
+    placed = set(mech.task_map.fids)
+    for lp in mech.loops:
+        if not isinstance(lp, FrameLoop):
+            placed |= {lp.fid_a, lp.fid_b}
+        elif origins:
+            placed.add(lp.fid_b)
+    joints = sorted({model.frames[f].parentJoint for f in placed})
+    where = {j: i for i, j in enumerate(joints)}
+    info = {}
+    for f in {f for lp in mech.loops for f in (lp.fid_a, lp.fid_b)} | set(mech.task_map.fids):
+        fr = model.frames[f]
+        info[f] = _FrameInfo(
+            where.get(fr.parentJoint, -1) if f in placed else -1,
+            np.array(fr.placement.translation),
+            np.array(fr.placement.rotation),
+            _support_columns(model, fr.parentJoint),
+        )
+    return joints, info
+
+
 def tree_terms(
     mech: Mechanism,
     qs: np.ndarray,
     vs: np.ndarray | None = None,
     accs: np.ndarray | None = None,
     gravity: np.ndarray | None = None,
+    *,
+    origins: bool = False,
 ) -> TreeTerms:
     """``h = M a + b`` (with velocities, accelerations and gravity given), the loops' wrench
-    rows and the task rows at N configurations.
+    rows (:func:`wrench_rows`) and the task rows at N configurations.
 
-    Per sample only Pinocchio's C++ runs, and its results are copied out whole:
-    ``rnea``, ``computeJointJacobians`` (the WORLD joint Jacobian ``J_w``, all columns) and the
-    placement of every joint that carries a loop or task frame. A frame's
-    LOCAL_WORLD_ALIGNED Jacobian is then ``[J_w,lin - [p]x J_w,ang; J_w,ang]`` on its support's
-    columns (p its world position), for all samples at once.
+    Per sample only Pinocchio's C++ runs, and its results are copied out whole: ``rnea``,
+    ``computeJointJacobians`` (the WORLD joint Jacobian ``J_w``, all columns) and the
+    placements of the joints that carry a frame whose position matters (task frames, point
+    and revolute loops). A frame's LOCAL_WORLD_ALIGNED Jacobian is then
+    ``[J_w,lin - [p]x J_w,ang; J_w,ang]`` on its support's columns, for all samples at once.
+
+    Args:
+        origins: also return the world positions of the loops' frames b (to move a frame
+            loop's moment from the world origin to frame b's).
     """
     model = mech.model
     data = model.createData()
     n, nv = len(qs), model.nv
-    fids = sorted({f for lp in mech.loops for f in (lp.fid_a, lp.fid_b)} | set(mech.task_map.fids))
-    joints = sorted({model.frames[f].parentJoint for f in fids})
-    where = {j: i for i, j in enumerate(joints)}
-    info = {}
-    for f in fids:
-        fr = model.frames[f]
-        info[f] = (
-            where[fr.parentJoint],
-            np.array(fr.placement.translation),
-            np.array(fr.placement.rotation),
-            _support_columns(model, fr.parentJoint),
-        )
+    joints, info = _frames(mech, origins)
     want_h = vs is not None
     h = np.empty((n, nv)) if want_h else None
     jc = np.zeros((n, mech.nc, nv))
     je = np.empty((n, len(mech.task), nv))
-    chunk = 512
+    orig = np.zeros((n, len(mech.loops), 3)) if origins else None
+    chunk = 2048  # bounds the memory of the joint Jacobians and placements
     with _gravity(model, np.zeros(3) if gravity is None else gravity):
         for c0 in range(0, n, chunk):
             c1 = min(n, c0 + chunk)
-            jw = np.empty((c1 - c0, 6, nv))
-            place = np.empty((c1 - c0, len(joints), 4, 4))
+            hs, jws, places = [], [], []  # (appending beats numpy item assignment)
+            oMi = data.oMi
             for k in range(c0, c1):
                 if want_h:
-                    h[k] = pin.rnea(model, data, qs[k], vs[k], accs[k])
+                    hs.append(pin.rnea(model, data, qs[k], vs[k], accs[k]))
                 pin.computeJointJacobians(model, data, qs[k])
-                jw[k - c0] = data.J
-                for i, j in enumerate(joints):
-                    place[k - c0, i] = data.oMi[j].homogeneous
-            rows = {}
-            for f, (g, offset, _, cols) in info.items():
-                rows[f] = _frame_rows(jw, place[:, g, :3, :3], place[:, g, :3, 3], offset, cols)
+                jws.append(data.J.copy())  # (a view of Pinocchio's buffer)
+                places.extend([oMi[j].homogeneous for j in joints])
+            if want_h:
+                h[c0:c1] = hs
+            jw = np.array(jws).reshape(c1 - c0, 6, nv)
+            place = np.array(places).reshape(c1 - c0, len(joints), 4, 4)
+
+            def pose(f, place=place):  # a frame's world rotation and position
+                fi = info[f]
+                r_j = place[:, fi.joint, :3, :3]
+                p = place[:, fi.joint, :3, 3] + np.einsum("nij,j->ni", r_j, fi.offset)
+                return r_j @ fi.rotation, p
+
+            poses = {f: pose(f) for f, fi in info.items() if fi.joint >= 0}
             out = jc[c0:c1]
             r0 = 0
-            for lp in mech.loops:
-                (_, _, rot_a, cols_a), (_, _, rot_b, cols_b) = info[lp.fid_a], info[lp.fid_b]
-                if isinstance(lp, (PointLoop, FrameLoop)):
-                    out[:, r0 : r0 + lp.size, cols_b] += rows[lp.fid_b][:, : lp.size]
-                    out[:, r0 : r0 + lp.size, cols_a] -= rows[lp.fid_a][:, : lp.size]
-                else:  # the loop's own rows depend on the frames' rotations
-                    d = np.zeros((c1 - c0, 6, nv))
-                    d[:, :, cols_b] += rows[lp.fid_b]
-                    d[:, :, cols_a] -= rows[lp.fid_a]
-                    ga, gb = info[lp.fid_a][0], info[lp.fid_b][0]
-                    ra, rb = place[:, ga, :3, :3] @ rot_a, place[:, gb, :3, :3] @ rot_b
-                    out[:, r0 : r0 + lp.size] = lp.jacobian(ra, rb, d)
+            for k, lp in enumerate(mech.loops):
+                fa, fb = info[lp.fid_a], info[lp.fid_b]
+                rows = slice(r0, r0 + lp.size)
                 r0 += lp.size
+                if isinstance(lp, FrameLoop):  # the relative twist, WORLD coordinates
+                    out[:, rows, fb.cols] += jw[:, :, fb.cols]
+                    out[:, rows, fa.cols] -= jw[:, :, fa.cols]
+                    if origins:
+                        orig[c0:c1, k] = poses[lp.fid_b][1]
+                    continue
+                (ra, pa), (rb, pb) = poses[lp.fid_a], poses[lp.fid_b]
+                jb, ja = _frame_rows(jw, pb, fb.cols), _frame_rows(jw, pa, fa.cols)
+                if origins:
+                    orig[c0:c1, k] = pb
+                if isinstance(lp, PointLoop):
+                    out[:, rows, fb.cols] += jb[:, :3]
+                    out[:, rows, fa.cols] -= ja[:, :3]
+                else:  # a revolute loop's own rows turn with its frames
+                    d = np.zeros((c1 - c0, 6, nv))
+                    d[:, :, fb.cols] += jb
+                    d[:, :, fa.cols] -= ja
+                    out[:, rows] = lp.jacobian(ra, rb, d)
             j6 = []
             for f in mech.task_map.fids:
                 d = np.zeros((c1 - c0, 6, nv))
-                d[:, :, info[f][3]] = rows[f]
+                d[:, :, info[f].cols] = _frame_rows(jw, poses[f][1], info[f].cols)
                 j6.append(d)
             je[c0:c1] = mech.task_map.twist_rows(j6)
-    return TreeTerms(h, jc, je)
+    return TreeTerms(h, jc, je, orig)
 
 
 def square_rows_of(mech: Mechanism) -> np.ndarray:

@@ -29,11 +29,11 @@ the ``a`` given.
 ``J_c^T lambda = M a' + b - S^T tau + J_e^T w`` (least squares, minimum norm: where the loop
 equations are dependent, e.g. a planar mechanism's point loops out of the plane, the reaction
 along the dependent directions is statically indeterminate and reported as zero). The loops'
-rows are taken as *wrench rows* ``W_l (J_b - J_a)`` (the relative velocity of a point loop's
-origins, the relative twist of a frame loop, a revolute loop's own rows; the same
-constraints as the loop Jacobian, see :mod:`.evaluation`), so that ``W_l^T lambda_l`` is the
-wrench (force, moment; world axes, about frame b's origin) the loop's joint exerts on frame
-b's body, and its opposite on frame a's: :func:`internal_forces`.
+rows are taken as *wrench rows* (the relative velocity of a point loop's origins, the
+relative twist of a frame loop's bodies, a revolute loop's own rows; the same constraints as
+the loop Jacobian, see :func:`.evaluation.wrench_rows`), in which the multipliers are the
+force and moment the loop's joint exerts on frame b's body (its opposite on frame a's):
+:func:`internal_forces` reports them in world axes, the moment about frame b's origin.
 """
 
 from __future__ import annotations
@@ -127,7 +127,11 @@ class _Projection:
         rows = square_rows_of(mech)
         self.square = rows.size > 0
         if self.square:
-            self.a_t = np.swapaxes(np.concatenate([jc, je], axis=1)[:, rows], 1, 2)
+            loop_rows = rows[rows < mech.nc]  # (the task rows are all kept, last)
+            a_t = np.empty((jc.shape[0], mech.nv, len(rows)))  # [J_c rows; J_e]^T
+            a_t[:, :, : len(loop_rows)] = np.swapaxes(jc[:, loop_rows], 1, 2)
+            a_t[:, :, len(loop_rows) :] = np.swapaxes(je, 1, 2)
+            self.a_t = a_t
             return
         n = jc.shape[0]
         rank = mech.analysis.constraint_rank
@@ -173,13 +177,13 @@ def _idle_correction(mech, proj: _Projection, inp: _Inputs, h: np.ndarray):
     return h + (mgi @ alpha)[..., 0], inp.a + (gi @ alpha)[..., 0]
 
 
-def _dynamics(mech: Mechanism, inp: _Inputs):
-    """(projection, h', a') for checked inputs: the generalised forces with the idle parts
-    of the acceleration the dynamics impose."""
-    h, jc, je = tree_terms(mech, inp.q, inp.v, inp.a, inp.g)
-    proj = _Projection(mech, jc, je)
-    h, acc = _idle_correction(mech, proj, inp, h)
-    return proj, h, acc, jc, je
+def _dynamics(mech: Mechanism, inp: _Inputs, origins: bool = False):
+    """(projection, h', a', tree terms) for checked inputs: the generalised forces with the
+    idle parts of the acceleration the dynamics impose."""
+    terms = tree_terms(mech, inp.q, inp.v, inp.a, inp.g, origins=origins)
+    proj = _Projection(mech, terms.jc, terms.je)
+    h, acc = _idle_correction(mech, proj, inp, terms.h)
+    return proj, h, acc, terms
 
 
 def required_wrench(
@@ -217,7 +221,7 @@ def required_wrench(
     inp = _Inputs(mech, q, v, a, wrench, gravity)
     if inp.at_rest:
         return inp.out(inp.w.copy())
-    proj, h, _, _, _ = _dynamics(mech, inp)
+    proj, h, _, _ = _dynamics(mech, inp)
     return inp.out(inp.w + proj.task_wrench(h))
 
 
@@ -233,7 +237,7 @@ def dynamic_acceleration(
     inp = _Inputs(mech, q, v, a, None, gravity)
     if mech.idle == 0:
         return inp.out(inp.a.copy())
-    _, _, acc, _, _ = _dynamics(mech, inp)
+    _, _, acc, _ = _dynamics(mech, inp)
     return inp.out(acc)
 
 
@@ -330,7 +334,8 @@ def internal_forces(
             f"configuration, got shape {np.shape(tau)}",
             key="tau",
         )
-    _, h, _, jc, je = _dynamics(mech, inp)
+    _, h, _, terms = _dynamics(mech, inp, origins=True)
+    jc, je = terms.jc, terms.je
     act = np.zeros((n, mech.nv))
     act[:, mech.actuator_dofs] = t
     ext = (np.swapaxes(je, 1, 2) @ inp.w[..., None])[..., 0]
@@ -346,9 +351,12 @@ def internal_forces(
     for k, lp in enumerate(mech.loops):
         lam_l = lam[:, row : row + lp.size]
         row += lp.size
-        if isinstance(lp, (PointLoop, FrameLoop)):  # the multipliers are the wrench
+        if isinstance(lp, PointLoop):  # the multipliers are the force
+            force[:, k] = lam_l
+            continue
+        if isinstance(lp, FrameLoop):  # force, and moment about the world origin
             force[:, k] = lam_l[:, :3]
-            moment[:, k] = lam_l[:, 3:] if lp.size == 6 else 0.0
+            moment[:, k] = lam_l[:, 3:] - np.cross(terms.origins[:, k], lam_l[:, :3])
             continue
         for s in range(n):  # W (size, 6) depends on the frames' rotations
             ra = mech.frame_placement(inp.q[s], lp.fid_a).rotation

@@ -59,6 +59,7 @@ STENCIL = 7
 #: a path closes when its last sample is within this many median steps of its first
 CLOSE_STEPS = 1.5
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_WORLD = pin.ReferenceFrame.WORLD
 
 
 @dataclass(frozen=True)
@@ -274,10 +275,10 @@ def _finite_differences(mech: Mechanism, q: np.ndarray, grid: TimeGrid, size: in
 
 
 def _loop_drift(mech: Mechanism, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``d(W J)/dt v`` (N, nc) of the loops' wrench rows ``W (J_b - J_a)`` (see
-    :func:`~.evaluation.wrench_rows`) at zero acceleration: ``W (A_b - A_a)`` from the frames'
-    classical accelerations, plus, for a revolute loop, ``dW/dt (V_b - V_a)`` (its rows turn
-    with the frames)."""
+    """The drift (N, nc) of the loops' wrench rows (:func:`~.evaluation.wrench_rows`) at zero
+    acceleration: the difference of the frames' classical accelerations for a point loop,
+    of the bodies' spatial accelerations (WORLD) for a frame loop, and for a revolute loop
+    ``W (A_b - A_a) + dW/dt (V_b - V_a)`` (its rows turn with the frames)."""
     model = mech.model
     data = model.createData()
     zero = np.zeros(mech.nv)
@@ -289,6 +290,13 @@ def _loop_drift(mech: Mechanism, q: np.ndarray, v: np.ndarray) -> np.ndarray:
             pin.updateFramePlacements(model, data)
         row = 0
         for lp, turns in zip(mech.loops, turning):
+            if isinstance(lp, FrameLoop):  # the relative twist in WORLD coordinates
+                out[k, row : row + 6] = (
+                    pin.getFrameAcceleration(model, data, lp.fid_b, _WORLD).vector
+                    - pin.getFrameAcceleration(model, data, lp.fid_a, _WORLD).vector
+                )
+                row += 6
+                continue
             acc = (
                 pin.getFrameClassicalAcceleration(model, data, lp.fid_b, _LWA).vector
                 - pin.getFrameClassicalAcceleration(model, data, lp.fid_a, _LWA).vector
@@ -440,7 +448,8 @@ def timed_derivatives(
             )
         qs = polish(mech, qs, targets)
     v_fd, a_fd = _finite_differences(mech, qs, grid, int(stencil))
-    _, jc, je = tree_terms(mech, qs)
+    terms = tree_terms(mech, qs)
+    jc, je = terms.jc, terms.je
     solve = _solver(mech, np.concatenate([jc, je], axis=1), square_rows_of(mech))
     zeros = np.zeros((len(qs), mech.nc))
     v = solve(np.concatenate([zeros, (je @ v_fd[..., None])[..., 0]], axis=1))
