@@ -56,8 +56,11 @@ class ConstrainedDynamics:
         return np.array(self.data.lambda_c)
 
     def constraint_jacobian(self, q):
-        """Pinocchio's own constraint Jacobian at q (reads the data inside the StdVec)."""
+        """Pinocchio's own constraint Jacobian at q (the contact placements updated first by
+        each constraint's ``calc``: the Jacobian reads them from the data in the StdVec)."""
         pin.computeJointJacobians(self.model, self.data, q)
+        for cm, cd in zip(self.models, self.datas):
+            cm.calc(self.model, self.data, cd)
         return pin.getConstraintsJacobian(self.model, self.data, self.models, self.datas)
 
 

@@ -120,3 +120,15 @@ def test_statics_recovered_as_the_period_grows():
     slow = pk.track(mech, poses, times=np.arange(n) * 1e4 / n)
     got = mech.required_wrench(slow.q, slow.v, slow.a, w, gravity=[0, 0, 0])
     np.testing.assert_allclose(got, np.tile(w, (n, 1)), atol=1e-9)
+
+
+def test_the_loop_rows_span_pinocchio_s_constraints(case):
+    """Our loops' wrench rows and Pinocchio's constraint Jacobian: the same constraints."""
+    name, mech, path, _ = case
+    oracle = ConstrainedDynamics(mech, mech.gravity)
+    jc = dynamics.tree_terms(mech, path.q[::30]).jc
+    for k, q in enumerate(path.q[::30]):
+        theirs = oracle.constraint_jacobian(q)
+        null = np.linalg.svd(theirs)[2][mech.analysis.constraint_rank :].T
+        assert np.abs(jc[k] @ null).max() < 1e-9 * max(1.0, np.abs(jc[k]).max()), name
+        assert np.linalg.matrix_rank(theirs, 1e-9) == mech.analysis.constraint_rank
