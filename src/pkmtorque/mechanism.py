@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import dynamics, kinematics
-from .actuation import Actuation, ActuationSolver, singularity_error, square_rows
+from .actuation import Actuation, ActuationSolver, independent_rows, singularity_error
 from .configuration import (
     check_configuration,
     check_position_limits,
@@ -29,6 +29,7 @@ from .configuration import (
     unit_blocks,
 )
 from .errors import InputError, NameNotFound, ShapeError, as_float_array
+from .kinematics.blocks import BlockSolver, structural_pattern
 from .loops import LoopConstraint
 from .model import build_model, config_from_mapping, frame_id
 from .spec import TASK_COORDINATES, MechanismSpec, parse_task, read_any, resolve_path
@@ -57,7 +58,6 @@ class Mechanism:
         q0: the assembled seed configuration.
         analysis: the structure at ``q0`` (:class:`~pkmtorque.structure.Analysis`).
         limits: actuator name -> (lower, upper) bounds [N·m] or [N].
-        gravity: the world gravity (3,) [m/s²] of the dynamics (``model.gravity`` follows it).
         spec: the description it was built from (``None`` when built by hand).
     """
 
@@ -81,7 +81,6 @@ class Mechanism:
         limits: dict[str, tuple[float, float]] | None = None,
         spec: MechanismSpec | None = None,
         overridden: bool = False,
-        gravity: Any = None,
     ):
         self.model = model
         self.data = model.createData()
@@ -121,7 +120,6 @@ class Mechanism:
         elif task:
             raise self._err("end_effector", "task coordinates given without an end-effector")
 
-        self.gravity = dynamics.GRAVITY if gravity is None else gravity
         self.limits = dict(limits or {})
         for a in self.limits:
             if a not in self.actuated:
@@ -152,14 +150,17 @@ class Mechanism:
         self.q0.flags.writeable = False
         self.analysis = self.analyse(self.q0)
         self._check_task()
+        self._rows = self._system_rows()
+        self._blocks = self._block_solver()
         self._solver = ActuationSolver(
             nv=self.nv,
             nc=self.nc,
             actuator_dofs=self._act_v,
             constraint_rank=self.analysis.constraint_rank,
-            rows=self._square_rows(),
+            rows=self._rows,
             rank_tol=self.rank_tol,
             singular_tol=self.singular_tol,
+            solver=self._blocks,
         )
 
     # ------------------------------------------------------------------ construction
@@ -193,7 +194,7 @@ class Mechanism:
             )
         if tsk is not None and frame is None:
             raise InputError("task coordinates given without an end-effector frame", key="task")
-        return cls(
+        mech = cls(
             model,
             loops,
             spec.actuated,
@@ -204,8 +205,9 @@ class Mechanism:
             limits=spec.limits,
             spec=spec,
             overridden=end_effector is not None or task is not None,
-            gravity=spec.gravity,
         )
+        mech.gravity = spec.gravity  # the file's gravity: (None: [0, 0, -9.81] m/s²)
+        return mech
 
     def _where(self, key: str) -> dict[str, str]:
         """The ``key``/``location`` fields of an error about ``key``: the file's line, or,
@@ -257,18 +259,47 @@ class Mechanism:
         if problem is not None:
             raise self._err(*problem)
 
-    def _square_rows(self) -> np.ndarray:
-        """Rows of [J_c; J_e] at q0 that form a square nonsingular system (empty if none).
+    def _system_rows(self) -> np.ndarray:
+        """Independent rows of [J_c; J_e] at q0, every task row among them (else empty).
 
         A planar mechanism's point loops give identically zero rows; a QR with column
-        pivoting on the transpose picks independent ones. Empty when there are idle
-        motions (the system is then not square) or a task row would be dropped.
+        pivoting on the transpose picks independent ones.
         """
-        if self.task_map is None or self.idle != 0:
+        if self.task_map is None:
             return np.zeros(0, int)
-        rows = square_rows(np.vstack(self.jacobians(self.q0)))
-        ok = rows.size and np.sum(rows >= self.nc) == len(self.task)
-        return rows if ok else np.zeros(0, int)
+        rows = independent_rows(np.vstack(self.jacobians(self.q0)))
+        return rows if np.sum(rows >= self.nc) == len(self.task) else np.zeros(0, int)
+
+    def _block_solver(self) -> BlockSolver | None:
+        """The block solver of the system's rows, where its blocks reproduce a dense
+        minimum-norm solve at q0 (else ``None``)."""
+        rows = self._rows
+        if not rows.size:
+            return None
+        groups = [(lp.fid_a, lp.fid_b) for lp in self.loops]
+        groups += [(b.fid,) for b in self.task_map.blocks]
+        sizes = [lp.size for lp in self.loops] + [b.size for b in self.task_map.blocks]
+        solver = BlockSolver(structural_pattern(self.model, groups, sizes)[rows])
+        if not solver.usable:
+            return None
+        a = np.vstack(self.jacobians(self.q0))[rows][None]
+        rhs = np.random.default_rng(0).normal(size=(1, rows.size))
+        try:
+            ok = np.allclose(solver.solve(a, rhs), (np.linalg.pinv(a) @ rhs[..., None])[..., 0])
+        except np.linalg.LinAlgError:
+            ok = False
+        return solver if ok else None
+
+    @property
+    def system_rows(self) -> np.ndarray:
+        """Rows of ``[J_c; J_e]`` (and of the IK system) that are independent at ``q0``
+        (every task row among them; empty where none are): the solved equations."""
+        return self._rows
+
+    @property
+    def system_solver(self) -> BlockSolver | None:
+        """The block-by-block minimum-norm solver of the system's rows (``None``: dense)."""
+        return self._blocks
 
     # ------------------------------------------------------------------ structure
     @property
@@ -349,24 +380,8 @@ class Mechanism:
                 lo[k], hi[k] = self.limits[a]
         return lo, hi
 
-    @property
-    def gravity(self) -> np.ndarray:
-        """The world gravity of the dynamics (3,) [m/s²]: the file's ``gravity:``, default
-        ``[0, 0, -9.81]``; settable (``model.gravity`` follows)."""
-        return self.model.gravity.linear.copy()
-
-    @gravity.setter
-    def gravity(self, value: Any) -> None:
-        g = dynamics.gravity_vector(value)
-        self.model.gravity = pin.Motion(g, np.zeros(3))
-
-    def required_wrench(
-        self, q: Any, v: Any = None, a: Any = None, wrench: Any = None, gravity: Any = None
-    ) -> np.ndarray:
-        """The wrench the actuators must deliver (``j(q) @ tau == required``) to follow
-        (q, v, a) under gravity while the end-effector exerts ``wrench``; single (nq,) or
-        batched (N, nq) (see :func:`pkmtorque.dynamics.required_wrench`)."""
-        return dynamics.required_wrench(self, q, v, a, wrench, gravity)
+    gravity = dynamics.GravityAttribute()  # the world gravity [m/s²]; model.gravity follows
+    required_wrench = dynamics.required_wrench  # j(q) @ tau == mech.required_wrench(q, v, a, w)
 
     def __repr__(self) -> str:
         return (
@@ -580,6 +595,29 @@ class Mechanism:
                 (no idle motions only, several times faster) or ``"auto"``.
         """
         return self._solver(jc, je, route)
+
+    def actuation_solver(self, actuator_dofs: Any) -> ActuationSolver:
+        """The j solver of this mechanism's structure for other actuated velocity indices.
+
+        The kinematics does not depend on which joints carry motors: layout studies solve a
+        path once and get each layout's j from the same Jacobians (with
+        ``actuator_dofs = range(nv)``, the columns of every joint at once).
+
+        Args:
+            actuator_dofs: indices into the velocity vector v, in the order of j's columns.
+        """
+        dofs = np.asarray(actuator_dofs, dtype=int)
+        if dofs.ndim != 1 or np.any((dofs < 0) | (dofs >= self.nv)):
+            raise InputError(f"expected velocity indices in 0..{self.nv - 1}", key="actuator_dofs")
+        return ActuationSolver(
+            nv=self.nv,
+            nc=self.nc,
+            actuator_dofs=dofs,
+            constraint_rank=self.analysis.constraint_rank,
+            rows=self._solver.rows,
+            rank_tol=self.rank_tol,
+            singular_tol=self.singular_tol,
+        )
 
     def actuation_matrix(self, q: np.ndarray) -> np.ndarray:
         """The actuation matrix ``j`` (w = j @ tau): (dof, n_actuated), or (N, dof, n) for

@@ -29,6 +29,7 @@ __all__ = [
     "methods_help",
     "add_gravity_arg",
     "parse_gravity",
+    "sizing_table",
 ]
 
 
@@ -247,3 +248,28 @@ def parse_gravity(mech, text: str | None) -> np.ndarray | None:
     if str(text).strip().lower() in ("off", "none", "0"):
         return None
     return parse_vector(text, "--gravity", 3, ("gx", "gy", "gz"))
+
+
+def sizing_table(sz, unit: str, region: str = "path") -> str:
+    """The actuator sizing of a :class:`pkmtorque.design.Sizing`: per actuator, the peak and
+    RMS effort each method needs, and the smallest uniform rating."""
+    from ..distribution import METHODS
+
+    def label(m: str) -> str:
+        return METHODS[m].label if m in METHODS else m
+
+    methods = [m for m in sz.methods if m in sz.peak]
+    header = ["actuator"] + [f"{label(m)} {k} [{unit}]" for m in methods for k in ("peak", "rms")]
+    rows = [
+        [a] + [f"{v[m][i]:.4g}" for m in methods for v in (sz.peak, sz.rms)]
+        for i, a in enumerate(sz.actuated)
+    ]
+    text = "actuator sizing (peak and RMS effort over the samples):\n" + format_table(rows, header)
+    for m, why in sz.skipped.items():
+        text += f"\n{label(m)} left out: {why}"
+    if sz.uniform_rating is not None:
+        text += (
+            f"\nsmallest uniform rating holding the load all along the {region}: "
+            f"{sz.uniform_rating:.4g} {unit} (the min-max peak)"
+        )
+    return text

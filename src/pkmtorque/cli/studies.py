@@ -33,11 +33,22 @@ from .common import (
     methods_help,
     parse_gravity,
     parse_vector,
+    sizing_table,
     write_atomic,
 )
 from .loads import add_load_args, loads_text, parse_period, profile_columns, render_duty
 
-__all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
+__all__ = [
+    "register",
+    "FIGURES",
+    "profiles_csv",
+    "render_figures",
+    "write_figures",
+    "figure_paths",
+    "path_args",
+    "build_path",
+    "option_names",
+]
 
 #: the figures ``reproduce`` and ``report`` write, per case: name pattern -> what it is
 FIGURES = {
@@ -60,7 +71,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "every method, and print the peak |tau| of each.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
+    add_load_args(p)  # --period, --gravity
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--out-csv",
@@ -111,7 +123,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "NAME_duty.png (duty figures, loop forces); NAME the file's stem.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
+    add_load_args(p)  # --period, --gravity
     p.add_argument(
         "--outdir",
         default=DEFAULT_OUTDIR,
@@ -122,7 +135,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_report)
 
 
-def _path_args(p: argparse.ArgumentParser) -> None:
+def path_args(p: argparse.ArgumentParser) -> None:
     """The path options of trajectory and report, and the methods to run along the path."""
     p.add_argument(
         "--circle",
@@ -164,7 +177,6 @@ def _path_args(p: argparse.ArgumentParser) -> None:
         metavar="M1,M2,...",
         help=f"distribution methods (default nonredundant,minnorm,minmax; {methods_help()})",
     )
-    add_load_args(p)  # --period, --gravity
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -215,7 +227,7 @@ def _check_cells(text: str, what: str, sep: str = ",") -> None:
             raise InputError(f"{what} '{text}': value {k + 1} of {len(cells)} is empty")
 
 
-def _build_path(mech, args):
+def build_path(mech, args):
     from ..studies import make_path
 
     given = [f"--{k}" for k in ("circle", "waypoints", "csv") if getattr(args, k) is not None]
@@ -249,7 +261,7 @@ def _build_path(mech, args):
     else:
         csv = args.csv
     hold = [h for item in (args.hold or []) for h in item.split(",") if h.strip()]
-    period = parse_period(args.period)
+    period = parse_period(getattr(args, "period", None))  # (trajectory and report only)
     with option_names():
         return make_path(
             mech,
@@ -530,7 +542,7 @@ def cmd_trajectory(args) -> int:
             ) from None
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     gravity = parse_gravity(mech, args.gravity)
-    path, info = _build_path(mech, args)
+    path, info = build_path(mech, args)
     with make_progress(args.json) as bar:
         st = _run(mech, path, info, w, methods, bar, gravity=gravity)
     outputs: dict[str, str] = {}
@@ -642,7 +654,7 @@ def cmd_report(args) -> int:
     _guard_figures(mechanism_inputs(mech) + [args.csv], outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     gravity = parse_gravity(mech, args.gravity)
-    path, info = _build_path(mech, args)
+    path, info = build_path(mech, args)
     with make_progress(args.json) as bar:
         st = _run(mech, path, info, w, methods, bar, gravity=gravity)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
@@ -655,8 +667,12 @@ def cmd_report(args) -> int:
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
         figs.update(render_duty(st, name, st.name))
         written = _write_rendered(outdir, figs)
+    from ..design.sizing import sizing_from_efforts
+
+    sizing = sizing_from_efforts(st.tau, st.actuated, st.max_abs.get("minmax"), skipped=st.skipped)
     out = st.to_dict()
     out.update(
+        sizing=sizing.to_dict(),
         rates=rates,
         rate_reference=ref,
         figures=written,
@@ -671,6 +687,8 @@ def cmd_report(args) -> int:
         print(_method_table(st, scale, unit, rates=rates))
         if st.dynamic or st.loop_forces:
             print(loads_text(st))
+        print()
+        print(sizing_table(sizing, unit, "path"))
         if written:
             print("figures: " + ", ".join(written.values()))
         for n in notes:

@@ -40,6 +40,7 @@ from __future__ import annotations
 from .duty import DUTY_FIELDS, Duty, duty
 from .evaluation import (
     GRAVITY,
+    GravityAttribute,
     TreeTerms,
     generalized_forces,
     gravity_vector,
@@ -67,6 +68,7 @@ from .timing import (
 
 __all__ = [
     "GRAVITY",
+    "GravityAttribute",
     "STENCIL",
     "DUTY_FIELDS",
     "Duty",

@@ -34,6 +34,7 @@ if TYPE_CHECKING:  # annotations only
 
 __all__ = [
     "GRAVITY",
+    "GravityAttribute",
     "TreeTerms",
     "gravity_vector",
     "motion_array",
@@ -90,6 +91,20 @@ def motion_array(value: Any, n: int, nv: int, key: str) -> np.ndarray:
     if not np.all(np.isfinite(x)):
         raise ShapeError("NaN or infinite values", key=key)
     return x
+
+
+class GravityAttribute:
+    """``Mechanism.gravity``: the world gravity of the dynamics (3,) [m/s²], the model's
+    ``model.gravity``; set it to a vector (``None``: the default :data:`GRAVITY`)."""
+
+    def __get__(self, obj: Any, objtype: Any = None) -> Any:
+        if obj is None:
+            return self
+        return obj.model.gravity.linear.copy()
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        g = gravity_vector(GRAVITY if value is None else value)
+        obj.model.gravity = pin.Motion(g, np.zeros(3))
 
 
 @contextlib.contextmanager

@@ -18,7 +18,6 @@ import numpy as np
 
 from .. import distribution
 from .. import paths as _paths
-from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound, ShapeError, SingularityError
 from ..kinematics import track
 from .path_dynamics import PathLoads, method_loads, path_loads
@@ -26,7 +25,6 @@ from .path_dynamics import PathLoads, method_loads, path_loads
 __all__ = [
     "DEFAULT_METHODS",
     "METHOD_LABELS",
-    "MIN_CHUNK",
     "Progress",
     "PathStudy",
     "run_path",
@@ -38,9 +36,6 @@ __all__ = [
 DEFAULT_METHODS = ("nonredundant", "minnorm", "minmax")
 #: how the paper names the methods: a live view of the records' ``label``
 METHOD_LABELS: Mapping[str, str] = distribution.record_field("label")
-#: path IK runs in chunks of at least this many samples (progress between chunks; long chunks
-#: keep the batched kinematics route of :func:`pkmtorque.kinematics.track`)
-MIN_CHUNK = 100
 
 #: ``progress(label, done, total)``: called as a long run advances
 Progress = Callable[[str, int, int], None]
@@ -147,6 +142,8 @@ class PathStudy:
         info: JSON-ready description of the path (:func:`make_path`).
         abscissa: (N,) x axis for profiles; ``abscissa_label`` says what it is.
         unit: the SI unit of the efforts (``"N·m"``, ``"N"`` ...).
+        near_singular: samples whose sigma_min is below 2 % of its path maximum (see
+            :mod:`pkmtorque.kinematics.singular`): the torques there are close to unbounded.
         loads: the weights and inertia carried (:class:`~.path_dynamics.PathLoads`:
             gravity, the required wrench at every sample, the times, velocities and
             accelerations of a timed path; ``loads.dynamic`` False for the paper's statics).
@@ -180,6 +177,7 @@ class PathStudy:
     abscissa: np.ndarray | None = None
     abscissa_label: str = "sample"
     unit: str = "N·m"
+    near_singular: tuple[int, ...] = ()
     loads: PathLoads | None = None
     loop_forces: dict[str, Any] = field(default_factory=dict)
     duty: dict[str, Any] = field(default_factory=dict)
@@ -273,6 +271,7 @@ class PathStudy:
             "unit": self.unit,
             "sigma_min": float(self.sigma_min.min()),
             "sigma_task": float(self.sigma_task.min()),
+            "near_singular": list(self.near_singular),
         }
         out.update(self._dynamics_dict())
         if self.lower is not None:
@@ -323,26 +322,11 @@ def _as_path(mech, path: Any) -> _paths.Path:
 
 
 def _track(mech, poses: np.ndarray, progress: Progress | None, label: str, q0=None):
-    """Path IK and j in chunks (progress between them); returns q, j, sigma_min,
-    sigma_task, flags."""
-    n = len(poses)
-    chunk = max(MIN_CHUNK, math.ceil(n / 20))
-    parts = []
-    q_last = q0
-    for a in range(0, n, chunk):
-        res = track(mech, poses[a : a + chunk], q_last)
-        parts.append(res)
-        q_last = res.q[-1]
-        if progress is not None:
-            progress(label, min(a + chunk, n), n)
-    act = [p.actuation for p in parts]
-    return (
-        np.concatenate([p.q for p in parts]),
-        np.concatenate([a.j for a in act]),
-        np.concatenate([np.atleast_1d(a.sigma_min) for a in act]),
-        np.concatenate([np.atleast_1d(a.sigma_task) for a in act]),
-        np.concatenate([np.atleast_1d(a.singular) for a in act]),
-    )
+    """Path IK and j (progress as it goes); raises at a singular sample or crossing."""
+    report = None if progress is None else (lambda done, total: progress(label, done, total))
+    res = track(mech, poses, q0, progress=report)
+    res.check_regular(mech.name)
+    return res
 
 
 def run_path(
@@ -414,11 +398,9 @@ def run_path(
         times = p.times
     if period is not None and times is None:
         raise InputError("a period needs the times of the samples", key="period")
-    q, j, smin, stask, flags = _track(mech, p.poses, progress, f"{pre}path IK", q0)
-    bad = np.flatnonzero(flags != "")
-    if bad.size:
-        k = int(bad[0])
-        raise singularity_error(str(flags[k]), float(smin[k]), float(stask[k]), k)
+    res = _track(mech, p.poses, progress, f"{pre}path IK", q0)
+    q, j = res.q, res.j
+    smin, stask = res.actuation.sigma_min, res.actuation.sigma_task
     q, loads = path_loads(mech, q, p.poses, w, times=times, period=period, gravity=gravity)
     if loop_forces is None:
         loop_forces = loads.dynamic
@@ -444,6 +426,7 @@ def run_path(
         abscissa=x,
         abscissa_label=xlabel,
         unit=effort_unit(mech)[0],
+        near_singular=tuple(int(k) for k in res.near_singular),
         loads=loads,
     )
     for k, method in enumerate(methods):
