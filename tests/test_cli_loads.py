@@ -82,6 +82,10 @@ def test_trajectory_with_a_period(capsys, tmp_path):
     header, body = rows[0], np.array(rows[1:], dtype=float)
     for col in ("t", "speed_A", "speed_F", "required_fy", "force_minmax_D", "force_minnorm_D"):
         assert col in header
+    np.testing.assert_allclose(
+        body[:, header.index("power_minmax_E")],
+        st.tau["minmax"][:, 1] * st.loads.speed[:, 1],
+    )
     np.testing.assert_allclose(body[:, header.index("t")], np.arange(60) * 0.5 / 60)
     np.testing.assert_allclose(body[:, header.index("required_fy")], st.required[:, 1])
     np.testing.assert_allclose(

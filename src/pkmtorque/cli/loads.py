@@ -49,7 +49,8 @@ def _label(method: str) -> str:
 def profile_columns(st) -> tuple[list[str], list[np.ndarray]]:
     """The extra ``--out-csv`` columns: names and (N,) values.
 
-    ``t`` [s] and ``speed_<actuator>`` on a timed path; ``required_<component>`` (the wrench
+    ``t`` [s], ``speed_<actuator>`` and ``power_<method>_<actuator>`` (tau qdot [W]) on a
+    timed path; ``required_<component>`` (the wrench
     the actuators deliver) with weights or motion; ``force_<method>_<loop>`` [N] and, where a
     loop transmits one, ``moment_<method>_<loop>`` [N·m] (magnitudes) where computed.
     """
@@ -61,6 +62,9 @@ def profile_columns(st) -> tuple[list[str], list[np.ndarray]]:
         cols.append(ld.grid.t)
         names += [f"speed_{a}" for a in st.actuated]
         cols += list(ld.speed.T)
+        for m in st.defined:  # what the duty figures integrate
+            names += [f"power_{m}_{a}" for a in st.actuated]
+            cols += list((st.tau[m] * ld.speed).T)
     if ld is not None and ld.dynamic:
         names += [f"required_{c}" for c in st.wrench_components]
         cols += list(ld.required.T)

@@ -353,7 +353,8 @@ def _infeasible(st) -> bool:
 
 def profiles_csv(st) -> str:
     """The ``--out-csv`` text: sample, pose coordinates, tau_<method>_<actuator> [SI], then
-    the columns of :func:`.loads.profile_columns` where computed (t, speeds, loop forces).
+    the columns of :func:`.loads.profile_columns` where computed (t, speeds, powers, the
+    required wrench, loop forces).
 
     Values are written as Python's shortest round-tripping repr (full precision).
     """
