@@ -18,6 +18,7 @@ EXPECT = {
     "delta4.py": ["idle", "minmax", "minnorm"],
     "dual_arm.py": ["minmax", "minnorm", "left"],
     "dual_panda.py": ["minmax", "minnorm", "locked: l_panda_joint3", "mobility 6"],
+    "dual_arm_dynamics.py": ["static peak", "minmax", "positive work", "weld force", "energy"],
 }
 
 
@@ -46,13 +47,16 @@ def test_dual_panda_writes_a_small_viewer_page(tmp_path):
     )
     assert res.returncode == 0, res.stderr
     assert "viewer page:" in res.stdout
-    # the arms' meshes are on the page (it outweighs the skeleton-only page of the same
-    # mechanism by their collision STLs), and it stays small (the visual COLLADA meshes
-    # would make it 29 MB)
+    # the arms' collision meshes are on the page: it outweighs the skeleton-only page of
+    # the same mechanism (given a URDF without visuals), and stays below the page drawn
+    # from the parts' own visual meshes (simplified COLLADA; unsimplified, 29 MB)
     import pkmtorque as pk
     from pkmtorque import viz
 
     mech = pk.load("dual_panda")
-    skeleton = viz.export_html(mech, mech.q0, tmp_path / "skeleton.html")
+    bare = tmp_path / "bare.urdf"
+    bare.write_text('<robot name="bare"><link name="nothing"/></robot>')
+    skeleton = viz.export_html(mech, mech.q0, tmp_path / "skeleton.html", urdf=bare)
+    visual = viz.export_html(mech, mech.q0, tmp_path / "visual.html")
     assert page.stat().st_size - skeleton.stat().st_size > 0.2e6
-    assert page.stat().st_size < 4e6
+    assert page.stat().st_size < visual.stat().st_size < 6e6

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from . import kinematics
+from . import dynamics, kinematics
 from .actuation import Actuation, ActuationSolver, singularity_error
 from .configuration import (
     JointLimit,
@@ -202,7 +202,7 @@ class Mechanism:
         """
         model, loops = build_model(spec)
         ees = chosen_end_effectors(spec, end_effector, task)
-        return cls(
+        mech = cls(
             model,
             loops,
             spec.actuated,
@@ -215,6 +215,8 @@ class Mechanism:
             overridden=end_effector is not None or task is not None,
             rank_tol=rank_tol if rank_tol is not None else spec.rank_tol,
         )
+        mech.gravity = spec.gravity  # the file's gravity: (None: [0, 0, -9.81] m/s²)
+        return mech
 
     def _where(self, key: str) -> dict[str, str]:
         """The ``key``/``location`` fields of an error about ``key`` (see
@@ -337,6 +339,9 @@ class Mechanism:
             if a in self.limits:
                 lo[k], hi[k] = self.limits[a]
         return lo, hi
+
+    gravity = dynamics.GravityAttribute()  # the world gravity [m/s²]; model.gravity follows
+    required_wrench = dynamics.required_wrench  # j(q) @ tau == mech.required_wrench(q, v, a, w)
 
     def __repr__(self) -> str:
         return (

@@ -32,7 +32,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuation import Actuation, singularity_error
-from ..errors import KinematicsError, SingularityError
+from ..dynamics import check_times, timed_derivatives
+from ..errors import InputError, KinematicsError, SingularityError
 from . import continuation, singular
 from .batch import agrees_with_pinocchio
 from .continuation import check_targets, start_configuration
@@ -72,6 +73,11 @@ class PathResult:
             order; a sample that lands on one is flagged in ``actuation.singular`` instead.
         near_singular: indices of the samples whose ``sigma_min`` is below
             :data:`~.singular.NEAR_FRACTION` of its largest value along the path.
+        t: (N,) times [s] of a timed path (``track(..., times=t)``), else ``None``.
+        v: (N, nv) loop-consistent velocities along a timed path, else ``None``.
+        a: (N, nv) loop-consistent accelerations along a timed path, else ``None``.
+        period: the period [s] of a periodic timed path, else ``None`` (see
+            :func:`pkmtorque.dynamics.timed_derivatives`).
     """
 
     q: np.ndarray
@@ -79,6 +85,10 @@ class PathResult:
     actuation: Actuation
     crossings: tuple[singular.Crossing, ...] = ()
     near_singular: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    t: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    period: float | None = None
 
     @property
     def j(self) -> np.ndarray:
@@ -184,6 +194,8 @@ def track(
     *,
     batched: bool | None = None,
     progress: Callable[[int, int], None] | None = None,
+    times: Any = None,
+    period: float | None = None,
 ) -> PathResult:
     """Path IK and the actuation matrix at every sample.
 
@@ -199,8 +211,15 @@ def track(
         q0: start configuration (default: the seed); the first pose is reached from it.
         batched: force (True) or forbid (False) the batched route; default: automatic.
         progress: called as ``progress(solved, total)`` while the path is solved.
+        times: (N,) strictly increasing times [s] of the poses: the result then carries
+            loop-consistent velocities ``v`` and accelerations ``a`` that follow the path's
+            time derivatives (:func:`pkmtorque.dynamics.timed_derivatives`).
+        period: with ``times``, the path's period [s]; default: periodic when the path
+            closes with evenly spaced times; ``0``: open.
     """
     targets = _targets(mech, poses)
+    if times is not None:
+        times = check_times(times, len(targets))  # before the work, not after it
     solved = _batched(mech, targets, q0, progress) if _use_batched(targets, batched) else None
     if solved is None:
         q, jc, je, _ = sequential(mech, targets, q0, collect=True, progress=progress)
@@ -215,6 +234,12 @@ def track(
         singular.near_singular(act),
     )
     mech.check_joint_limits(result.q)
+    if times is not None:
+        timed = timed_derivatives(mech, result.q, times, period, poses=targets)
+        result.q, result.v, result.a = timed.q, timed.v, timed.a
+        result.t, result.period = timed.grid.t, timed.grid.period
+    elif period is not None:
+        raise InputError("a period needs the times of the poses", key="period")
     return result
 
 

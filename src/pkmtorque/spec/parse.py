@@ -33,6 +33,7 @@ TOP_KEYS = (
     "limits",
     "rank_tol",
     "study",
+    "gravity",
     "description",
 )
 #: the keys that name the spanning tree's file, which is its format
@@ -81,6 +82,7 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
     spec.rank_tol = sections.parse_rank_tol(spec, data.get("rank_tol"))
     spec.limits = sections.parse_limits(spec, data.get("limits"), spec.actuated)
     spec.study = sections.parse_study(spec, data.get("study"))
+    spec.gravity = sections.parse_gravity(spec, data.get("gravity"))
     return spec
 
 
