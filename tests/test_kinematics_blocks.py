@@ -70,3 +70,28 @@ def test_bundled_systems_solve_block_by_block(name):
     np.testing.assert_allclose(mech.system_solver.solve(a, b), _dense(a, b), atol=1e-10)
     sizes = [blk.cols.size for blk in mech.system_solver.blocks]
     assert max(sizes) < mech.nv or mech.nv <= 6  # the structure was used
+
+
+@pytest.mark.parametrize("name", ["2rrr", "4rrr", "stewart8", "dual_ur5"])
+def test_transposed_block_solve_and_the_balance_of_generalised_forces(name):
+    """A^T y = h block by block equals the dense solve, and its task entries are B^T h with
+    B = A^+ [0; I], the velocity map whose actuated rows make j."""
+    import pinocchio as pin
+
+    mech = pk.load(name)
+    rows, solver = mech.system_rows, mech.system_solver
+    rng = np.random.default_rng(2)
+    qs = [pin.integrate(mech.model, mech.q0, 0.03 * rng.normal(size=mech.nv)) for _ in range(5)]
+    jc = np.array([mech.jacobians(q)[0] for q in qs]).reshape(5, mech.nc, mech.nv)
+    je = np.array([mech.jacobians(q)[1] for q in qs])
+    a = np.concatenate([jc, je], axis=1)[:, rows]
+    h = rng.normal(size=(5, mech.nv))
+    y = solver.solve_transposed(a, h)
+    dense = np.linalg.solve(np.swapaxes(a, 1, 2), h[..., None])[..., 0]
+    np.testing.assert_allclose(y, dense, atol=1e-10)
+    act = mech.actuation_solver(mech.actuator_dofs)
+    b, ok = act.velocity_map(jc, je)
+    assert ok.all()
+    np.testing.assert_allclose(
+        act.balance(jc, je, h), (np.swapaxes(b, 1, 2) @ h[..., None])[..., 0], atol=1e-10
+    )

@@ -244,16 +244,25 @@ class ActuationSolver:
         j[flags != ""] = np.nan
         return Actuation(j, sigma_min, sigma_task, flags.astype(str))
 
-    def _system(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
-        """j from B = A^+ [0; I] on the independent rows (see the class docstring)."""
+    def velocity_map(self, jc: np.ndarray, je: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``B = A^+ [0; I]`` (N, nv, m): the loop-closing velocities of least norm with
+        ``J_e B = I`` (``G (J_e G)^+``), and which samples are regular (N,) (elsewhere B is 0).
+
+        ``j = (S B)^T``; and ``B^T h`` is the task wrench that balances generalised forces h
+        along the loop-closing velocities (``(J_e G)^+T G^T h``, the dynamics' projection).
+
+        Raises:
+            InputError: the system route is unavailable (no independent rows).
+        """
         rows = self.rows
+        if not rows.size:
+            raise InputError("no independent system rows: the velocity map needs them", key="rows")
         a = np.concatenate([jc, je], axis=1)[:, rows]
         n, m = a.shape[0], je.shape[1]
         rhs = np.zeros((len(rows), m))
         task_rows = np.flatnonzero(rows >= self.nc)
         rhs[task_rows, rows[task_rows] - self.nc] = 1.0
         rhs = np.broadcast_to(rhs, (n,) + rhs.shape)
-        flags = np.full(n, "", dtype=object)
         with np.errstate(all="ignore"):
             ok = np.ones(n, bool)
             try:
@@ -264,7 +273,43 @@ class ActuationSolver:
                 if ok.any():
                     b[ok] = self._solve(a[ok], rhs[ok])
             ok &= np.isfinite(b).all(axis=(1, 2))
-            b = np.where(ok[:, None, None], b, 0.0)
+        return np.where(ok[:, None, None], b, 0.0), ok
+
+    def balance(self, jc: np.ndarray, je: np.ndarray, h: np.ndarray) -> np.ndarray:
+        """``B^T h`` (N, m) (see :meth:`velocity_map`): the task wrench that balances the
+        generalised forces h (N, nv) along the loop-closing velocities. Without idle
+        motions one transposed solve, ``A^T y = h``, whose task entries are the answer; NaN
+        at singular samples.
+        """
+        if not self.has_square_route:
+            b, ok = self.velocity_map(jc, je)
+            out = (np.swapaxes(b, 1, 2) @ h[..., None])[..., 0]
+            out[~ok] = np.nan
+            return out
+        rows = self.rows
+        a = np.concatenate([jc, je], axis=1)[:, rows]
+        task = np.flatnonzero(rows >= self.nc)
+        order = np.argsort(rows[task] - self.nc)  # (task rows in task order)
+        with np.errstate(all="ignore"):
+            try:
+                if self.solver is not None and self.solver.square:
+                    y = self.solver.solve_transposed(a, h)
+                else:
+                    y = np.linalg.solve(np.swapaxes(a, 1, 2), h[..., None])[..., 0]
+            except np.linalg.LinAlgError:  # an exactly singular sample: NaN there
+                ok = _regular(a, True)
+                y = np.full(h.shape[:1] + (len(rows),), np.nan)
+                if ok.any():
+                    at = np.swapaxes(a[ok], 1, 2)
+                    y[ok] = np.linalg.solve(at, h[ok][..., None])[..., 0]
+        return y[:, task[order]]
+
+    def _system(self, jc: np.ndarray, je: np.ndarray) -> Actuation:
+        """j from B = A^+ [0; I] on the independent rows (see the class docstring)."""
+        n = jc.shape[0]
+        flags = np.full(n, "", dtype=object)
+        b, ok = self.velocity_map(jc, je)
+        with np.errstate(all="ignore"):
             j = np.swapaxes(b[:, self.actuator_dofs, :], 1, 2)
             lam_b = np.linalg.eigvalsh(np.swapaxes(b, 1, 2) @ b)
             sigma_task = np.where(ok, 1.0 / np.sqrt(lam_b[:, -1]), 0.0)

@@ -16,7 +16,8 @@ the difference of the two frames' LOCAL_WORLD_ALIGNED Jacobians (linear rows fir
 velocity columns. With no leading axis it serves :class:`~pkmtorque.mechanism.Mechanism` at one
 configuration (Pinocchio's placements and Jacobians); with a leading axis of N it serves the
 batched kinematics of a path (:mod:`pkmtorque.kinematics.batch`). Adding a loop type is one
-subclass here (its ``type``, ``size``, ``units``, ``residual`` and ``rotation_jacobian``) and
+subclass here (its ``type``, ``size``, ``units``, ``rotation_residual`` and
+``rotation_operator``) and
 its tests.
 """
 
@@ -63,18 +64,28 @@ class LoopConstraint(ABC):
         gap = pb - pa
         return gap if rot is None else np.concatenate([gap, rot], axis=-1)
 
-    def jacobian(self, ra: np.ndarray, rb: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """d residual / dt = J v, (..., size, k), from ``d = J_b - J_a`` (..., 6, k)."""
-        rot = self.rotation_jacobian(ra, rb, d[..., 3:, :])
-        return d[..., :3, :] if rot is None else np.concatenate([d[..., :3, :], rot], axis=-2)
+    def jacobian(
+        self, ra: np.ndarray, rb: np.ndarray, d: np.ndarray, operator: np.ndarray | None = None
+    ) -> np.ndarray:
+        """d residual / dt = J v, (..., size, k), from ``d = J_b - J_a`` (..., 6, k).
+
+        The Jacobian is linear in d: ``[d_lin; R d_ang]`` with R the
+        :meth:`rotation_operator` (pass it as ``operator`` to apply one R to several d's).
+        """
+        if operator is None:
+            operator = self.rotation_operator(ra, rb)
+        if operator is None:
+            return d[..., :3, :]
+        return np.concatenate([d[..., :3, :], operator @ d[..., 3:, :]], axis=-2)
 
     @abstractmethod
     def rotation_residual(self, ra: np.ndarray, rb: np.ndarray) -> np.ndarray | None:
         """The rotation part of the residual (..., size - 3), or ``None`` for none."""
 
     @abstractmethod
-    def rotation_jacobian(self, ra: np.ndarray, rb: np.ndarray, dw: np.ndarray):
-        """Its Jacobian (..., size - 3, k) from ``dw = J_b,ang - J_a,ang``, or ``None``."""
+    def rotation_operator(self, ra: np.ndarray, rb: np.ndarray) -> np.ndarray | None:
+        """R (..., size - 3, 3) with d(rotation residual)/dt = R (w_b - w_a) for the frames'
+        world angular velocities, or ``None`` for no rotation part."""
 
     def axis_cosine(self, ra: np.ndarray, rb: np.ndarray) -> np.ndarray | float:
         """cos of the angle between the two frames' z axes (+1 aligned, -1 opposed)."""
@@ -97,7 +108,7 @@ class PointLoop(LoopConstraint):
     def rotation_residual(self, ra, rb):
         return None
 
-    def rotation_jacobian(self, ra, rb, dw):
+    def rotation_operator(self, ra, rb):
         return None
 
 
@@ -112,9 +123,9 @@ class RevoluteLoop(LoopConstraint):
         # z_b in the frame of a: R_a^T z_b, off its z axis
         return np.einsum("...ji,...j->...i", ra[..., :2], rb[..., :, 2])
 
-    def rotation_jacobian(self, ra, rb, dw):
+    def rotation_operator(self, ra, rb):
         # d(R_a^T z_b)/dt = -R_a^T [z_b]x (w_b - w_a)
-        return -lie.swap(ra[..., :2]) @ lie.cross_rows(rb[..., :, 2], dw)
+        return -lie.swap(ra[..., :2]) @ lie.skew(rb[..., :, 2])
 
     @property
     def needs_aligned_axes(self) -> bool:
@@ -132,9 +143,9 @@ class FrameLoop(LoopConstraint):
     def rotation_residual(self, ra, rb):
         return lie.log3(lie.swap(ra) @ rb)
 
-    def rotation_jacobian(self, ra, rb, dw):
+    def rotation_operator(self, ra, rb):
         # d log3(R)/dt = Jlog3(R) R_b^T (w_b - w_a) for R = R_a^T R_b
-        return lie.jlog3(lie.log3(lie.swap(ra) @ rb)) @ lie.swap(rb) @ dw
+        return lie.jlog3(lie.log3(lie.swap(ra) @ rb)) @ lie.swap(rb)
 
 
 LOOP_CLASSES: dict[str, type[LoopConstraint]] = {

@@ -495,6 +495,15 @@ class Mechanism:
         """A configuration from joint name -> value, others from ``base`` (default q0)."""
         return config_from_mapping(self.model, values, self.q0 if base is None else base)
 
+    def batch_jacobians(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """J_c (N, nc, nv) and J_e (N, m, nv) at N configurations by the vectorised
+        kinematics, cross-checked against Pinocchio at a few of them; ``None`` where that
+        route does not apply (then ask :meth:`jacobians` one by one)."""
+        if not self.batch.supported:
+            return None
+        jc, je = self.batch.jacobians(qs)
+        return (jc, je) if kinematics.agrees_with_pinocchio(self, qs, jc, je, samples=5) else None
+
     # ------------------------------------------------------------------ actuation
     def actuation(self, q: np.ndarray) -> Actuation:
         """The actuation matrix with its singular values and singularity flags.
@@ -511,10 +520,9 @@ class Mechanism:
         if qa.ndim == 1:
             jc, je = self.jacobians(qa)
             return self._solver(jc[None], je[None]).sample(0)
-        if len(qa) >= 16 and self.batch.supported:
-            jc, je = self.batch.jacobians(qa)
-            if kinematics.agrees_with_pinocchio(self, qa, jc, je, samples=5):
-                return self._solver(jc, je)
+        fast = self.batch_jacobians(qa) if len(qa) >= 16 else None
+        if fast is not None:
+            return self._solver(*fast)
         pairs = [self.jacobians(qk) for qk in qa]
         jc = np.array([p[0] for p in pairs]).reshape(len(qa), self.nc, self.nv)
         je = np.array([p[1] for p in pairs]).reshape(len(qa), len(self.task), self.nv)

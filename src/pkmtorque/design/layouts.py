@@ -26,7 +26,7 @@ import numpy as np
 
 from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound
-from ..kinematics import agrees_with_pinocchio, track
+from ..kinematics import track
 from .grid import make_grid
 from .sizing import Sizing, check_methods, effort_unit, size_actuators
 from .traverse import traverse
@@ -215,10 +215,9 @@ def _region(mech, poses, grid, hold, q0):
 
 def _jacobians(mech, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Loop and task Jacobians at N configurations (batched where it agrees with Pinocchio)."""
-    if len(qs) >= 16 and mech.batch.supported:
-        jc, je = mech.batch.jacobians(qs)
-        if agrees_with_pinocchio(mech, qs, jc, je, samples=5):
-            return jc, je
+    fast = mech.batch_jacobians(qs) if len(qs) >= 16 else None
+    if fast is not None:
+        return fast
     pairs = [mech.jacobians(qk) for qk in qs]
     jc = np.array([p[0] for p in pairs]).reshape(len(qs), mech.nc, mech.nv)
     je = np.array([p[1] for p in pairs]).reshape(len(qs), len(mech.task), mech.nv)

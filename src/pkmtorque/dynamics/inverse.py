@@ -46,6 +46,7 @@ import numpy as np
 from ..errors import ShapeError, as_float_array
 from ..loops import FrameLoop, PointLoop
 from .evaluation import (
+    generalized_forces,
     gravity_vector,
     mass_matrices,
     motion_array,
@@ -221,8 +222,28 @@ def required_wrench(
     inp = _Inputs(mech, q, v, a, wrench, gravity)
     if inp.at_rest:
         return inp.out(inp.w.copy())
+    fast = _batched_task_wrench(mech, inp)
+    if fast is not None:
+        return inp.out(inp.w + fast)
     proj, h, _, _ = _dynamics(mech, inp)
     return inp.out(inp.w + proj.task_wrench(h))
+
+
+def _batched_task_wrench(mech: Mechanism, inp: _Inputs) -> np.ndarray | None:
+    """``B^T h`` (N, m) for N >= 16 samples of a mechanism without idle motions, from the
+    vectorised Jacobians (cross-checked against Pinocchio) and one block-by-block transposed
+    solve of the system (:meth:`~pkmtorque.actuation.ActuationSolver.balance`), ``h`` by
+    ``pin.rnea`` per sample; ``None`` where that route does not apply (the general route
+    then answers, with the same numbers)."""
+    n = len(inp.q)
+    if n < 16 or mech.idle != 0 or not mech.system_rows.size:
+        return None
+    fast = mech.batch_jacobians(inp.q)
+    if fast is None:
+        return None
+    jc, je = fast
+    h = generalized_forces(mech, inp.q, inp.v, inp.a, inp.g)
+    return mech.actuation_solver(mech.actuator_dofs).balance(jc, je, h)
 
 
 def dynamic_acceleration(

@@ -333,8 +333,9 @@ class BatchKinematics:
                 r[near] = np.nan
             f[:, rows] = r
             # the loop Jacobian is linear in J_b - J_a: each frame on its own columns
-            a[:, rows, fb.cols] += lp.jacobian(fa.r, fb.r, fb.jac)
-            a[:, rows, fa.cols] -= lp.jacobian(fa.r, fb.r, fa.jac)
+            op = lp.rotation_operator(fa.r, fb.r)
+            a[:, rows, fb.cols] += lp.jacobian(fa.r, fb.r, fb.jac, op)
+            a[:, rows, fa.cols] -= lp.jacobian(fa.r, fb.r, fa.jac, op)
             row += lp.size
         jc = a[:, :nc]
         if self.task is None:

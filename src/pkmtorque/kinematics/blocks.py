@@ -207,6 +207,42 @@ class BlockSolver:
             out[:, k] = np.sign(small_det(a[:, blk.rows[:, None], blk.cols[None, :]]))
         return out
 
+    def solve_transposed(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``x`` with ``a^T x = b`` for a square structure: (N, r, r) matrices, (N, r) or
+        (N, r, k) right-hand sides; the blocks in reverse order (``a^T`` is block upper
+        triangular where ``a`` is block lower triangular).
+
+        Raises:
+            numpy.linalg.LinAlgError: a diagonal block is singular at some sample.
+            ValueError: the structure is not square.
+        """
+        if not self.square:
+            raise ValueError("solve_transposed needs a square block structure")
+        self._prepare()
+        vector = b.ndim == 2
+        if vector:
+            b = b[..., None]
+        n, r, _ = a.shape
+        k = b.shape[2]
+        x = np.zeros((n, r, k))
+        for rows, cols, _, _ in reversed(self._plan):
+            nb, size = rows.shape
+            flat = cols.reshape(-1)
+            rhs = b[:, flat] - np.swapaxes(a[:, :, flat], 1, 2) @ x
+            m = np.swapaxes(_gather(a, rows, cols), 1, 2)
+            sol = small_solve(m, rhs.reshape(n * nb, size, k))
+            x[:, rows.reshape(-1)] = sol.reshape(n, -1, k)
+        return x[..., 0] if vector else x
+
+    def _prepare(self) -> None:
+        if self._plan is None:
+            self._plan = []
+            for stage in self._stages():
+                rows = np.stack([blk.rows for blk in stage])
+                cols = np.stack([blk.cols for blk in stage])
+                known = bool(stage[0].known.size)
+                self._plan.append((rows, cols, known, stage[0].square))
+
     def solve(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The minimum-norm x with ``a x = b`` for (N, r, c) matrices and (N, r, k) or (N, r)
         right-hand sides, block by block.
@@ -215,13 +251,7 @@ class BlockSolver:
             numpy.linalg.LinAlgError: a diagonal block is singular at some sample (the caller
                 decides what that means).
         """
-        if self._plan is None:
-            self._plan = []
-            for stage in self._stages():
-                rows = np.stack([blk.rows for blk in stage])
-                cols = np.stack([blk.cols for blk in stage])
-                known = bool(stage[0].known.size)
-                self._plan.append((rows, cols, known, stage[0].square))
+        self._prepare()
         vector = b.ndim == 2
         if vector:
             b = b[..., None]
@@ -236,7 +266,7 @@ class BlockSolver:
             rhs = b[:, flat]
             if known:  # x holds the solved columns and zeros elsewhere
                 rhs = rhs - a[:, flat] @ x
-            m = a[:, rows[:, :, None], cols[:, None, :]].reshape(n * nb, r, cols.shape[1])
+            m = _gather(a, rows, cols)
             rhs = rhs.reshape(n * nb, r, k)
             if square:
                 sol = small_solve(m, rhs)
@@ -245,6 +275,14 @@ class BlockSolver:
                 sol = mt @ small_solve(m @ mt, rhs)
             x[:, cols.reshape(-1)] = sol.reshape(n, -1, k)
         return x[..., 0] if vector else x
+
+
+def _gather(a: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The (N * blocks, r, c) diagonal blocks of a stage (rows (B, r), cols (B, c))."""
+    n = a.shape[0]
+    return a[:, rows[:, :, None], cols[:, None, :]].reshape(
+        n * rows.shape[0], *rows.shape[1:], cols.shape[1]
+    )
 
 
 def small_det(m: np.ndarray) -> np.ndarray:
