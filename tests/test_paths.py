@@ -77,7 +77,7 @@ def test_circle_in_other_coordinates():
             r"hold: unknown task coordinate 'z' "
             r"\(valid: x, y, rz\)",
         ),
-        (dict(hold={"rz": "a"}), InputError, "hold rz: expected a finite number, got 'a'"),
+        (dict(hold={"rz": "a"}), InputError, "hold.rz: expected a finite number, got 'a'"),
     ],
 )
 def test_circle_errors(kwargs, exc, match):
@@ -100,12 +100,12 @@ def test_hold_values():
 @pytest.mark.parametrize(
     ("overrides", "exc", "match"),
     [
-        (["z=1"], NameNotFound, r"--hold: unknown task coordinate 'z' \(valid: x, y, rz\)"),
-        (["rz"], InputError, r"--hold: expected NAME=VALUE \(e.g. rz=0\), got 'rz'"),
+        (["z=1"], NameNotFound, r"hold: unknown task coordinate 'z' \(valid: x, y, rz\)"),
+        (["rz"], InputError, r"hold: expected NAME=VALUE \(e.g. rz=0\), got 'rz'"),
         (["=1"], InputError, "expected NAME=VALUE"),
         (["rz="], InputError, "expected NAME=VALUE"),
-        (["rz=abc"], InputError, "--hold rz: expected a finite number, got 'abc'"),
-        (["rz=nan"], InputError, "--hold rz: expected a finite number, got nan"),
+        (["rz=abc"], InputError, "hold.rz: expected a finite number, got 'abc'"),
+        (["rz=nan"], InputError, "hold.rz: expected a finite number, got nan"),
     ],
 )
 def test_hold_errors(overrides, exc, match):
@@ -114,9 +114,9 @@ def test_hold_errors(overrides, exc, match):
 
 
 def test_hold_seed_pose_shape():
-    with pytest.raises(ShapeError, match=r"seed pose: expected 3 values \(x, y, rz\), got shape"):
+    with pytest.raises(ShapeError, match=r"seed_pose: expected 3 values \(x, y, rz\), got shape"):
         paths.hold_values(XYRZ, [0.1, 0.2])
-    with pytest.raises(ShapeError, match="seed pose: NaN"):
+    with pytest.raises(ShapeError, match="seed_pose: NaN"):
         paths.hold_values(XY, [0.1, math.nan])
     err = None
     try:

@@ -71,12 +71,19 @@ def test_profiles_png(study2, study3, tmp_path):
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "minimum-norm" in legend and "min-max" in legend
     assert not any(t == "non-redundant" for t in legend)  # Fig. 5(a) leaves it out
-    # all methods when asked; three actuators: the empty slot's column gets the x axis
+    # all methods when asked; three actuators: three panels, no empty one, the third one
+    # spanning the bottom row; tick labels on every panel (A1 too)
     fig = plots.figure_profiles(study3, methods=list(study3.defined))
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "non-redundant" in legend
-    vis = [a for a in fig.axes if a.get_visible()]
-    assert len(vis) == 3 and vis[1].get_xlabel() == "angle on the circle [deg]"
+    assert len(fig.axes) == 3 and all(a.get_visible() for a in fig.axes)
+    assert [a.get_xlabel() for a in fig.axes] == ["", "", "angle on the circle [deg]"]
+    plots.render_figure(fig)  # draws the tick labels
+    for ax in fig.axes:
+        shown = [t.get_text() for t in ax.get_xticklabels() if t.get_visible()]
+        assert any(shown), ax.get_title()
+    top_left, top_right, bottom = (a.get_position() for a in fig.axes)
+    assert bottom.x0 <= top_left.x0 + 1e-9 and bottom.x1 >= top_right.x1 - 1e-9
     assert_real_png(plots.plot_profiles(study3, tmp_path / "fig5_3.png"))
     with pytest.raises(InputError):
         plots.figure_profiles(study3, methods=["weighted"])

@@ -157,7 +157,10 @@ def test_method_errors_name_the_option(capsys, tmp_path):
         "--html",
         str(page),
     )
-    assert code == 2 and "use --method minmax" in err and "method=" not in err
+    # the distribution's own message (naming the API's method='minmax'): the CLI restates
+    # errors from their fields only, never by editing a message
+    assert code == 2 and "nullspace" in err and "minmax" in err
+    assert len(err.strip().splitlines()) == 1
     code, _, err = run(
         capsys, "show", "2rrr", "--wrench=-1,-1,0", "--method", "foo", "--html", str(page)
     )

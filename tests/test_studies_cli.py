@@ -252,6 +252,9 @@ def test_progress_silent_with_json_on_a_tty(monkeypatch, capsys):
 
 
 def test_progress_drawn_on_a_tty(monkeypatch, capsys):
+    import pkmtorque.progress
+
+    monkeypatch.setattr(pkmtorque.progress, "DELAY", 0.0)  # this run is shorter than 1 s
     fake = FakeTTY()
     monkeypatch.setattr(sys, "stderr", fake)
     code = main(["trajectory", "2rrr", *CIRCLE, "--samples", "150"])
@@ -264,7 +267,7 @@ def test_progress_bar_unit():
     from pkmtorque.progress import ProgressBar, make_progress
 
     s = FakeTTY()
-    with ProgressBar(stream=s) as bar:
+    with ProgressBar(stream=s, delay=0.0) as bar:
         assert bar.enabled
         for k in range(1, 4):
             bar("work", k, 3)
@@ -571,7 +574,7 @@ def test_reproduce_refuses_empty_outdir(capsys, tmp_path, monkeypatch):
         (["--circle", "0.075,0.25,0.03", "--methods", "minmax,minmax"], "'minmax' is given twice"),
         (["--circle", "0.075,0.25,0.03", "--methods", "minmax,,minnorm"], "empty method name"),
         (["--circle", "0.075,0.25,0.03", "--methods", "foo"], "--methods: unknown method 'foo'"),
-        (["--circle", "0.075,0.25,-1"], "--circle: radius: expected a positive number"),
+        (["--circle", "0.075,0.25,-1"], "--circle radius: expected a positive number"),
         (["--waypoints", "0.07,0.25;0.07,0.25"], "--waypoints: all 2 waypoints coincide"),
         (["--waypoints", "0.07,0.25;0.08,0.25", "--samples", "1"], "--samples: expected"),
     ],
@@ -591,7 +594,7 @@ def test_hold_with_a_csv_path_is_refused(capsys, tmp_path):
     code, _, err = run(argv, capsys)
     assert code == 2 and "--hold rz: the CSV file gives" in err
     code, _, err = run(argv[:4] + ["--samples", "3", "--wrench", "-1,-1,0"], capsys)
-    assert code == 2 and "do not give --samples" in err
+    assert code == 2 and "error: --samples: a CSV path has one sample per row" in err
 
 
 def test_nullspace_on_r_not_1_suggests_the_option(capsys):
@@ -610,4 +613,7 @@ def test_nullspace_on_r_not_1_suggests_the_option(capsys):
         ],
         capsys,
     )
-    assert code == 2 and "use --methods minmax" in err and "method=" not in err
+    # the distribution's own message (it names the API's method='minmax'); the CLI restates
+    # errors from their fields only, never by editing a message
+    assert code == 2 and "nullspace" in err and "minmax" in err
+    assert len(err.strip().splitlines()) == 1

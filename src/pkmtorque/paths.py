@@ -13,7 +13,8 @@ subclass) naming the culprit. This module needs only numpy::
 The CSV format (:func:`read_csv`, :func:`write_csv`): a header row naming the task coordinates
 in any order, optionally a time column ``t`` or ``time`` [s] (strictly increasing), then one
 pose per row; blank lines and lines starting with ``#`` are ignored, and a header cell may carry
-a unit in brackets (``x [m]``)::
+a unit in brackets, converted to SI on reading (``x [mm]``, ``rz [deg]``; :data:`CSV_UNITS`;
+any other unit is refused)::
 
     t,x,y,rz
     0.0,0.1,0.1,0.0
@@ -46,6 +47,8 @@ __all__ = [
     "write_csv",
     "hold_values",
     "parse_hold",
+    "CSV_UNITS",
+    "MAX_CSV_BYTES",
 ]
 
 #: the ways a :class:`Path` can be made
@@ -74,15 +77,17 @@ def _wrap(d: np.ndarray) -> np.ndarray:
     return (d + np.pi) % (2 * np.pi) - np.pi
 
 
-def _finite(value: Any, what: str) -> float:
+def _finite(value: Any, key: str) -> float:
+    """A finite float, or an InputError whose ``key`` is the parameter (``radius``,
+    ``hold.rz``)."""
     if isinstance(value, bool):
-        raise InputError(f"{what}: expected a finite number, got {value!r}")
+        raise InputError(f"expected a finite number, got {value!r}", key=key, value=value)
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{what}: expected a finite number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"expected a finite number, got {value!r}", key=key, value=value) from None
     if not math.isfinite(v):
-        raise InputError(f"{what}: expected a finite number, got {v}")
+        raise InputError(f"expected a finite number, got {v}", key=key, value=value)
     return v
 
 
@@ -91,9 +96,13 @@ def _samples(samples: Any, minimum: int) -> int:
         if isinstance(samples, (float, np.floating)) and float(samples).is_integer():
             samples = int(samples)
         else:
-            raise InputError(f"samples: expected an integer >= {minimum}, got {samples!r}")
+            raise InputError(
+                f"expected an integer >= {minimum}, got {samples!r}", key="samples", value=samples
+            )
     if samples < minimum:
-        raise InputError(f"samples: expected an integer >= {minimum}, got {samples}")
+        raise InputError(
+            f"expected an integer >= {minimum}, got {samples}", key="samples", value=samples
+        )
     return int(samples)
 
 
@@ -126,18 +135,17 @@ class Path:
             poses = poses[:, None]
         if poses.ndim != 2 or poses.shape[1] != len(self.task) or poses.shape[0] < 1:
             raise ShapeError(
-                f"poses: expected shape (N, {len(self.task)}) for task "
-                f"({', '.join(self.task)}), got {poses.shape}"
+                f"expected shape (N, {len(self.task)}) for task "
+                f"({', '.join(self.task)}), got {poses.shape}",
+                key="poses",
             )
         if not np.all(np.isfinite(poses)):
-            raise ShapeError("poses: NaN or infinite values")
+            raise ShapeError("NaN or infinite values", key="poses")
         self.poses = poses
         if self.times is not None:
             self.times = _check_times(self.times, len(poses))
         if self.kind not in PATH_KINDS:
-            raise InputError(
-                f"kind: unknown path kind '{self.kind}' (valid: {', '.join(PATH_KINDS)})"
-            )
+            raise NameNotFound("path kind", self.kind, PATH_KINDS, key="kind")
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -149,7 +157,7 @@ class Path:
     def column(self, name: str) -> np.ndarray:
         """The values of one task coordinate along the path."""
         if name not in self.task:
-            raise NameNotFound("task coordinate", name, self.task)
+            raise NameNotFound("task coordinate", name, self.task, key="name")
         return self.poses[:, self.task.index(name)]
 
     def describe(self) -> str:
@@ -180,30 +188,31 @@ class Path:
 def _check_times(times: Any, n: int) -> np.ndarray:
     t = np.array(times, dtype=float)
     if t.shape != (n,):
-        raise ShapeError(f"times: expected shape ({n},), one per pose, got {t.shape}")
+        raise ShapeError(f"expected shape ({n},), one per pose, got {t.shape}", key="times")
     if not np.all(np.isfinite(t)):
-        raise ShapeError("times: NaN or infinite values")
+        raise ShapeError("NaN or infinite values", key="times")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         k = int(bad[0]) + 1
         raise InputError(
-            f"times: not strictly increasing at sample {k} "
-            f"({float(t[k - 1])!r} then {float(t[k])!r})"
+            f"not strictly increasing at sample {k} ({float(t[k - 1])!r} then {float(t[k])!r})",
+            key="times",
         )
     return t
 
 
 # ---------------------------------------------------------------------------------- hold
 def parse_hold(items: Iterable[str] | Mapping[str, Any] | None) -> dict[str, float]:
-    """``NAME=VALUE`` strings (``--hold rz=0.1``) or a mapping into name -> float.
+    """``NAME=VALUE`` strings (``"rz=0.1"``) or a mapping into name -> float.
 
     Raises:
-        InputError: a malformed item or a value that is not a finite number.
+        InputError: a malformed item (key ``hold``) or a value that is not a finite number
+            (key ``hold.NAME``).
     """
     if items is None:
         return {}
     if isinstance(items, Mapping):
-        return {str(k): _finite(v, f"--hold {k}") for k, v in items.items()}
+        return {str(k): _finite(v, f"hold.{k}") for k, v in items.items()}
     if isinstance(items, str):
         items = [items]
     out: dict[str, float] = {}
@@ -212,11 +221,14 @@ def parse_hold(items: Iterable[str] | Mapping[str, Any] | None) -> dict[str, flo
         name, sep, value = text.partition("=")
         name, value = name.strip(), value.strip()
         if not sep or not name or not value:
-            raise InputError(f"--hold: expected NAME=VALUE (e.g. rz=0), got {text!r}")
-        v = _finite(value, f"--hold {name}")
+            raise InputError(
+                f"expected NAME=VALUE (e.g. rz=0), got {text!r}", key="hold", value=text
+            )
+        v = _finite(value, f"hold.{name}")
         if name in out:
             raise InputError(
-                f"--hold: {name} given twice ({name}={_fmt(out[name])} and {name}={_fmt(v)})"
+                f"{name} given twice ({name}={_fmt(out[name])} and {name}={_fmt(v)})",
+                key="hold",
             )
         out[name] = v
     return out
@@ -245,14 +257,15 @@ def hold_values(
     pose = np.asarray(seed_pose, dtype=float)
     if pose.shape != (len(task),):
         raise ShapeError(
-            f"seed pose: expected {len(task)} values ({', '.join(task)}), got shape {pose.shape}"
+            f"expected {len(task)} values ({', '.join(task)}), got shape {pose.shape}",
+            key="seed_pose",
         )
     if not np.all(np.isfinite(pose)):
-        raise ShapeError("seed pose: NaN or infinite values")
+        raise ShapeError("NaN or infinite values", key="seed_pose")
     out = {name: float(v) for name, v in zip(task, pose, strict=True)}
     for name, value in parse_hold(overrides).items():
         if name not in out:
-            raise NameNotFound("task coordinate", name, task, "--hold")
+            raise NameNotFound("task coordinate", name, task, key="hold")
         out[name] = value
     return out
 
@@ -289,15 +302,15 @@ def circle(
     task = _task(task, "task")
     if len(task) < 2:
         raise InputError(
-            f"task: a circle needs at least two task coordinates, got ({', '.join(task)})"
+            f"a circle needs at least two task coordinates, got ({', '.join(task)})", key="task"
         )
     c = _vector(center, "center")
     if c.size not in (2, len(task)):
         want = "2" if len(task) == 2 else f"2 ({task[0]}, {task[1]}) or {len(task)}"
-        raise InputError(f"center: expected {want} values, got {c.size}")
+        raise InputError(f"expected {want} values, got {c.size}", key="center")
     r = _finite(radius, "radius")
     if r <= 0:
-        raise InputError(f"radius: expected a positive number, got {r}")
+        raise InputError(f"expected a positive number, got {r}", key="radius", value=r)
     n = _samples(samples, 1)
     a0 = _finite(start, "start")
     held = np.zeros(len(task))
@@ -305,8 +318,8 @@ def circle(
         held[:] = c
     for name, value in (hold or {}).items():
         if name not in task:
-            raise NameNotFound("task coordinate", str(name), task, "hold")
-        held[task.index(name)] = _finite(value, f"hold {name}")
+            raise NameNotFound("task coordinate", str(name), task, key="hold")
+        held[task.index(name)] = _finite(value, f"hold.{name}")
     angles = a0 + 2 * np.pi * np.arange(n) / n
     poses = np.tile(held, (n, 1))
     poses[:, 0] = c[0] + r * np.cos(angles)
@@ -325,11 +338,11 @@ def _vector(value: Any, what: str) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{what}: expected numbers, got {value!r}") from None
+        raise InputError(f"expected numbers, got {value!r}", key=what) from None
     if arr.ndim != 1:
-        raise InputError(f"{what}: expected a list of numbers, got shape {arr.shape}")
+        raise InputError(f"expected a list of numbers, got shape {arr.shape}", key=what)
     if not np.all(np.isfinite(arr)):
-        raise InputError(f"{what}: NaN or infinite values in {arr.tolist()}")
+        raise InputError(f"NaN or infinite values in {arr.tolist()}", key=what)
     return arr
 
 
@@ -358,22 +371,23 @@ def waypoints(
     try:
         pts = np.array(points, dtype=float)
     except (TypeError, ValueError):
-        raise ShapeError(f"points: expected a (K, {len(task)}) array of numbers") from None
+        raise ShapeError(f"expected a (K, {len(task)}) array of numbers", key="points") from None
     if pts.ndim == 1 and len(task) == 1:
         pts = pts[:, None]
     if pts.ndim != 2 or pts.shape[1] != len(task):
         raise ShapeError(
-            f"points: expected shape (K, {len(task)}) for task ({', '.join(task)}), got {pts.shape}"
+            f"expected shape (K, {len(task)}) for task ({', '.join(task)}), got {pts.shape}",
+            key="points",
         )
     if pts.shape[0] < 2:
-        raise InputError(f"points: a polyline needs at least 2 waypoints, got {pts.shape[0]}")
+        raise InputError(f"a polyline needs at least 2 waypoints, got {pts.shape[0]}", key="points")
     if not np.all(np.isfinite(pts)):
         row = int(np.flatnonzero(~np.all(np.isfinite(pts), axis=1))[0])
-        raise ShapeError(f"points: NaN or infinite values in waypoint {row}")
+        raise ShapeError(f"NaN or infinite values in waypoint {row}", key="points")
     n = _samples(samples, 2)
     scale = _finite(angle_scale, "angle_scale")
     if scale < 0:
-        raise InputError(f"angle_scale: expected a number >= 0, got {scale}")
+        raise InputError(f"expected a number >= 0, got {scale}", key="angle_scale")
 
     ang = np.array([_is_angle(t) for t in task])
     steps = np.diff(pts, axis=0)
@@ -397,10 +411,13 @@ def waypoints(
     if total == 0.0:
         if np.any(steps != 0):
             raise InputError(
-                "points: the waypoints differ only in angles; give "
-                "angle_scale > 0 to spread the samples along the rotation"
+                "the waypoints differ only in angles; give angle_scale > 0 to spread the "
+                "samples along the rotation",
+                key="points",
             )
-        raise InputError(f"points: all {pts.shape[0]} waypoints coincide: the path has zero length")
+        raise InputError(
+            f"all {pts.shape[0]} waypoints coincide: the path has zero length", key="points"
+        )
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     s = np.linspace(0.0, total, n)
     poses = np.column_stack([np.interp(s, cum, unwrapped[:, k]) for k in range(len(task))])
@@ -415,38 +432,104 @@ def waypoints(
 
 
 # ---------------------------------------------------------------------------------- CSV
-_UNIT = re.compile(r"\s*[\[(][^\])]*[\])]\s*$")
+#: the units a CSV header cell may carry in brackets (``x [mm]``), per kind of column, with
+#: the factor to SI
+CSV_UNITS: Mapping[str, Mapping[str, float]] = {
+    "position": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
+    "angle": {"rad": 1.0, "deg": math.pi / 180.0, "°": math.pi / 180.0},
+    "time": {"s": 1.0, "ms": 1e-3},
+}
+#: the largest CSV file :func:`read_csv` reads [bytes] (a pipe that never ends is refused)
+MAX_CSV_BYTES = 1 << 30
+_UNIT = re.compile(r"^(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
 
 
-def _column_name(cell: str) -> str:
-    return _UNIT.sub("", cell).strip().lower()
+def _column_name(cell: str) -> tuple[str, str | None]:
+    """``"rz [deg]"`` -> ``("rz", "deg")``; ``"x"`` -> ``("x", None)``."""
+    m = _UNIT.match(cell.strip())
+    if m is None:
+        return cell.strip().lower(), None
+    return m.group("name").strip().lower(), m.group("unit").strip()
+
+
+def _column_kind(name: str) -> str:
+    return "time" if name in TIME_COLUMNS else "angle" if _is_angle(name) else "position"
+
+
+def _unit_factor(name: str, unit: str | None, where: str, k: int) -> float:
+    """The factor from a header cell's unit to SI; a unit not in :data:`CSV_UNITS` is refused."""
+    if unit is None:
+        return 1.0
+    kind = _column_kind(name)
+    units = CSV_UNITS[kind]
+    if unit not in units:
+        raise InputError(
+            f"column {k + 1} ('{name}'): unknown unit '{unit}' for a {kind} "
+            f"(valid: {', '.join(units)})",
+            location=where,
+            value=unit,
+            valid=list(units),
+        )
+    return units[unit]
+
+
+def _read_text(fpath: pathlib.Path) -> str:
+    """The file's text: a regular file or a pipe, never a device; at most MAX_CSV_BYTES."""
+    import stat
+
+    try:
+        st = fpath.stat()
+    except FileNotFoundError:
+        raise InputError("no such file", location=str(fpath)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", location=str(fpath)) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError("is a folder, not a CSV file of poses", location=str(fpath))
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
+        raise InputError(
+            "is a device or special file, not a CSV file of poses", location=str(fpath)
+        )
+    try:
+        with open(fpath, "rb") as fh:
+            data = fh.read(MAX_CSV_BYTES + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", location=str(fpath)) from None
+    if len(data) > MAX_CSV_BYTES:
+        raise InputError(
+            f"larger than {MAX_CSV_BYTES >> 20} MiB: not read as a CSV file of poses",
+            location=str(fpath),
+        )
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"cannot read: not UTF-8 text (byte {exc.start})", location=str(fpath)
+        ) from None
 
 
 def read_csv(path: str | os.PathLike, task: Sequence[str] | str | None = None) -> Path:
     """Read a CSV file of poses (see the module docstring for the format).
 
+    A header cell may give its column's unit in brackets, converted to SI on reading:
+    ``m``, ``cm``, ``mm`` for positions, ``rad``, ``deg`` for angles, ``s``, ``ms`` for the
+    time (:data:`CSV_UNITS`); any other unit is refused, naming the valid ones.
+
     Args:
-        path: the file.
+        path: the file (a regular file or a pipe, at most :data:`MAX_CSV_BYTES`).
         task: the task coordinates the columns must name (any order; every one exactly once);
             ``None``: take them from the header, in its order.
 
     Returns:
-        A :class:`Path` of kind ``csv``, poses in task order.
+        A :class:`Path` of kind ``csv``, poses in task order [m, rad], times [s].
 
     Raises:
-        InputError: missing or unreadable file, empty file, a row of the wrong length, a
-            non-numeric or non-finite cell (file:line: column ...), non-increasing times;
-            NameNotFound: an unknown column (lists the valid ones); missing columns.
+        InputError: missing, special or unreadable file, empty file, an unknown unit, a row of
+            the wrong length, a non-numeric or non-finite cell (``location`` file:line),
+            non-increasing times; NameNotFound: an unknown column (lists the valid ones);
+            missing columns.
     """
     fpath = pathlib.Path(path)
-    if not fpath.exists():
-        raise InputError(f"{fpath}: no such file")
-    if fpath.is_dir():
-        raise InputError(f"{fpath}: is a folder, not a CSV file of poses")
-    try:
-        text = fpath.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{fpath}: cannot read: {exc}") from None
+    text = _read_text(fpath)
     rows = [
         (k + 1, line)
         for k, line in enumerate(text.splitlines())
@@ -456,85 +539,90 @@ def read_csv(path: str | os.PathLike, task: Sequence[str] | str | None = None) -
     if not rows:
         cols = ", ".join(("t",) + want) if want else "the task coordinates"
         raise InputError(
-            f"{fpath}: empty file: expected a header row naming the columns "
-            f"({cols}) and one pose per row"
+            f"empty file: expected a header row naming the columns ({cols}) and one pose per row",
+            location=str(fpath),
         )
     head_line, head = rows[0]
-    names = [_column_name(c) for c in head.split(",")]
+    cells = [_column_name(c) for c in head.split(",")]
+    names = [name for name, _ in cells]
     where = f"{fpath}:{head_line}"
+    factors = [_unit_factor(name, unit, where, k) for k, (name, unit) in enumerate(cells)]
     time_col = None
     coord_cols: dict[str, int] = {}
     for k, name in enumerate(names):
         if name in TIME_COLUMNS:
             if time_col is not None:
                 raise InputError(
-                    f"{where}: column {k + 1}: a second time column '{name}' "
-                    f"(after '{names[time_col]}')"
+                    f"column {k + 1}: a second time column '{name}' (after '{names[time_col]}')",
+                    location=where,
                 )
             time_col = k
             continue
         if name == "":
-            raise InputError(f"{where}: column {k + 1} has no name")
+            raise InputError(f"column {k + 1} has no name", location=where)
         if name not in (want if want is not None else TASK_COORDINATES):
             valid = list(want if want is not None else TASK_COORDINATES) + list(TIME_COLUMNS)
-            raise NameNotFound("column", name, valid, f"{where}: column {k + 1}")
+            raise NameNotFound("column", name, valid, key=f"column {k + 1}", location=where)
         if name in coord_cols:
             raise InputError(
-                f"{where}: column {k + 1}: '{name}' is given twice (also "
-                f"column {coord_cols[name] + 1})"
+                f"column {k + 1}: '{name}' is given twice (also column {coord_cols[name] + 1})",
+                location=where,
             )
         coord_cols[name] = k
     if want is None:
         if not coord_cols:
-            raise InputError(f"{where}: no task coordinate columns in the header")
-        want = _task(list(coord_cols), f"{where}: header")
+            raise InputError("no task coordinate columns in the header", location=where)
+        want = _task(list(coord_cols), "header")
     missing = [t for t in want if t not in coord_cols]
     if missing:
         raise InputError(
-            f"{where}: missing column{'s' if len(missing) > 1 else ''} "
+            f"missing column{'s' if len(missing) > 1 else ''} "
             f"{', '.join(missing)} (the task is {', '.join(want)}; found "
-            f"{', '.join(names)})"
+            f"{', '.join(names)})",
+            location=where,
         )
     if len(rows) == 1:
-        raise InputError(f"{fpath}: no poses after the header (line {head_line})")
+        raise InputError(f"no poses after the header (line {head_line})", location=str(fpath))
 
     order = [coord_cols[t] for t in want]
     poses = np.empty((len(rows) - 1, len(want)))
     times = np.empty(len(rows) - 1) if time_col is not None else None
     for r, (line_no, line) in enumerate(rows[1:]):
-        cells = line.split(",")
-        if len(cells) != len(names):
+        cells_r = line.split(",")
+        at = f"{fpath}:{line_no}"
+        if len(cells_r) != len(names):
             raise InputError(
-                f"{fpath}:{line_no}: expected {len(names)} cells "
-                f"({', '.join(names)}), got {len(cells)}"
+                f"expected {len(names)} cells ({', '.join(names)}), got {len(cells_r)}",
+                location=at,
             )
-        values = []
-        for k, cell in enumerate(cells):
-            values.append(_cell(cell, fpath, line_no, k, names[k]))
+        values = [_cell(cell, at, k, names[k]) * factors[k] for k, cell in enumerate(cells_r)]
         poses[r] = [values[k] for k in order]
         if times is not None:
             times[r] = values[time_col]
             if r and times[r] <= times[r - 1]:
                 raise InputError(
-                    f"{fpath}:{line_no}: column {time_col + 1} "
-                    f"('{names[time_col]}'): time {float(times[r])!r} s does not "
-                    f"increase (previous {float(times[r - 1])!r} s)"
+                    f"column {time_col + 1} ('{names[time_col]}'): time {float(times[r])!r} s "
+                    f"does not increase (previous {float(times[r - 1])!r} s)",
+                    location=at,
                 )
+    converted = [f"{names[k]} [{cells[k][1]}]" for k in range(len(names)) if factors[k] != 1.0]
     text = f"read from {fpath.name}"
+    if converted:
+        text += f" ({', '.join(converted)} converted to SI)"
     return Path(poses, want, times, "csv", text)
 
 
-def _cell(cell: str, fpath: pathlib.Path, line_no: int, k: int, name: str) -> float:
+def _cell(cell: str, at: str, k: int, name: str) -> float:
     s = cell.strip()
-    where = f"{fpath}:{line_no}: column {k + 1} ('{name}')"
+    col = f"column {k + 1} ('{name}')"
     if not s:
-        raise InputError(f"{where}: empty cell")
+        raise InputError(f"{col}: empty cell", location=at)
     try:
         v = float(s)
     except ValueError:
-        raise InputError(f"{where}: not a number: {s!r}") from None
+        raise InputError(f"{col}: not a number: {s!r}", location=at, value=s) from None
     if not math.isfinite(v):
-        raise InputError(f"{where}: not a finite number: {s!r}")
+        raise InputError(f"{col}: not a finite number: {s!r}", location=at, value=s)
     return v
 
 

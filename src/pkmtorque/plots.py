@@ -45,6 +45,7 @@ __all__ = [
     "save_figure",
     "render_figure",
     "figure_format",
+    "fit_texts",
     "FIGURE_FORMATS",
 ]
 
@@ -99,6 +100,89 @@ def _new_figure(width: float, height: float) -> Figure:
     return fig
 
 
+def _named_texts(fig: Figure) -> list:
+    """The texts a figure's names live in: titles, axis labels, legend entries, figure texts
+    (not tick labels, which matplotlib lays out itself)."""
+    from matplotlib.legend import Legend
+
+    texts = list(fig.texts)
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
+    for legend in fig.findobj(Legend):
+        texts += list(legend.get_texts())
+    return texts
+
+
+def _legend(fig: Figure, handles: list, labels: list[str], fontsize: float = 9) -> None:
+    """The figure's legend below the panels, in as many columns (up to 4) as fit its width."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    ncol = max(1, min(len(labels), 4))
+    while True:
+        legend = fig.legend(
+            handles, labels, loc="outside lower center", ncol=ncol, fontsize=fontsize
+        )
+        if ncol == 1:
+            return
+        fig.draw_without_rendering()
+        if legend.get_window_extent(canvas.get_renderer()).width <= fig.bbox.width - 4:
+            return
+        legend.remove()
+        ncol -= 1
+
+
+def fit_texts(fig: Figure, margin: float = 2.0) -> Figure:
+    """Keep every name of a figure inside it: wrap titles, axis labels and legend entries
+    that overflow it (long names are never clipped; legends are laid out in as many columns
+    as fit when they are made).
+
+    Args:
+        fig: the figure (its layout is computed to measure the texts, without rendering).
+        margin: pixels kept free at the figure's edges.
+
+    Returns:
+        The same figure.
+    """
+    import textwrap
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    for _ in range(4):
+        fig.draw_without_rendering()
+        renderer = canvas.get_renderer()
+        box = fig.bbox
+        changed = False
+        for text in _named_texts(fig):
+            label = text.get_text()
+            if not text.get_visible() or not label.strip():
+                continue
+            ext = text.get_window_extent(renderer)
+            over = max(
+                (ext.width / max(box.width - 2 * margin, 1.0))
+                if (ext.x0 < box.x0 + margin - 0.5 or ext.x1 > box.x1 - margin + 0.5)
+                else 0.0,
+                (ext.height / max(box.height - 2 * margin, 1.0))
+                if (ext.y0 < box.y0 + margin - 0.5 or ext.y1 > box.y1 - margin + 0.5)
+                else 0.0,
+            )
+            if over <= 0.0:
+                continue
+            lines = label.splitlines() or [label]
+            longest = max(len(line) for line in lines)
+            width = min(longest - 1, max(10, int(longest / max(over, 1.0) * 0.9)))
+            wrapped = "\n".join(
+                textwrap.fill(line, width, break_on_hyphens=False) for line in lines
+            )
+            if wrapped != label:
+                text.set_text(wrapped)
+                changed = True
+        if not changed:
+            break
+    return fig
+
+
 def figure_format(path: str | os.PathLike, what: str = "figure") -> str:
     """The format a figure file's suffix names (``png``, ``pdf`` or ``svg``).
 
@@ -126,6 +210,7 @@ def render_figure(fig: Figure, fmt: str = "png") -> bytes:
             f"format: unknown figure format '{fmt}' (valid: {', '.join(FIGURE_FORMATS)})"
         )
     FigureCanvasAgg(fig)
+    fit_texts(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=_DPI)
     return buf.getvalue()
@@ -221,7 +306,7 @@ def figure_c_profile(
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize=9)
+    _legend(fig, handles, labels)
     if title:
         fig.suptitle(title)
     return fig
@@ -269,12 +354,9 @@ def figure_profiles(
     ncols = 1 if n == 1 else 2
     nrows = -(-n // ncols)
     fig = _new_figure(10.0, 1.0 + 2.3 * nrows)
-    axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, squeeze=False)).ravel()
+    axes = _panels(fig, n, nrows, ncols)
     x = study.abscissa if study.abscissa is not None else np.arange(study.samples)
     for i, ax in enumerate(axes):
-        if i >= n:
-            ax.set_visible(False)
-            continue
         for k, m in enumerate(methods):
             y = study.tau[m][:, i] * scale
             ax.plot(
@@ -292,14 +374,11 @@ def figure_profiles(
         ax.set_title(f"actuator {study.actuated[i]}", fontsize=10)
         ax.set_ylabel(f"effort [{unit}]")
         ax.grid(True, alpha=0.3)
-    for ax in axes[-ncols:]:
-        if ax.get_visible():
-            ax.set_xlabel(study.abscissa_label)
-    for i in range(n, len(axes)):
-        # the panel above an empty slot is the bottom of its column: give it the x axis
-        if i - ncols >= 0:
-            axes[i - ncols].set_xlabel(study.abscissa_label)
-            axes[i - ncols].xaxis.set_tick_params(labelbottom=True)
+    for ax in axes:
+        # every panel reads on its own: tick labels on each, the axis name on the bottom row
+        ax.xaxis.set_tick_params(labelbottom=True)
+    for ax in axes[(nrows - 1) * ncols :]:
+        ax.set_xlabel(study.abscissa_label)
     handles, labels = axes[0].get_legend_handles_labels()
     from matplotlib.lines import Line2D
 
@@ -308,10 +387,22 @@ def figure_profiles(
     if "nonredundant" in study.tau and "nonredundant" not in methods:
         handles.append(Line2D([], [], ls=""))
         labels.append("(non-redundant left out, as in the paper's Fig. 5(a))")
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize=9)
+    _legend(fig, handles, labels)
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _panels(fig: Figure, n: int, nrows: int, ncols: int) -> list:
+    """n panels on an nrows x ncols grid sharing x; an odd last one spans the whole row (no
+    empty panel)."""
+    grid = fig.add_gridspec(nrows, ncols)
+    axes: list = []
+    for i in range(n):
+        r, c = divmod(i, ncols)
+        spec = grid[r, :] if (i == n - 1 and c == 0 and ncols > 1) else grid[r, c]
+        axes.append(fig.add_subplot(spec, sharex=axes[0] if axes else None))
+    return axes
 
 
 def plot_profiles(study: PathStudy, path: str | os.PathLike, **kwargs: Any) -> Path:

@@ -1,8 +1,7 @@
 """Progress bars for long runs (tqdm, on stderr), for the command line.
 
-The core never imports this module (DESIGN.md: the core never imports a progress bar); it
-takes an optional callback ``progress(label, done, total)`` instead, and :class:`ProgressBar`
-is one::
+The core never imports this module (the core never imports a progress bar); it takes an
+optional callback ``progress(label, done, total)`` instead, and :class:`ProgressBar` is one::
 
     from pkmtorque import studies
     from pkmtorque.progress import ProgressBar
@@ -10,16 +9,27 @@ is one::
     with ProgressBar(enabled=None) as bar:        # None: only when stderr is a terminal
         studies.reproduce(progress=bar)
 
-A bar is silent (draws nothing, not even a blank line) when it is disabled: with ``--json``
-(stdout is for machines), or when its stream is not a terminal (a pipe, a file, a test).
+A bar appears only once the run has lasted ``delay`` seconds (1 s): a short command draws
+nothing. Between the updates of a stage, and in runs that report no stages at all (loading a
+large mechanism), a ticker thread keeps the bar's elapsed time moving, so that every run longer
+than about a second shows one. A bar is silent (draws nothing, not even a blank line) when it
+is disabled: when its stream is not a terminal (a pipe, a file, a test), unless forced on.
+:meth:`ProgressBar.stop` clears it for good (the command line calls it before printing its
+report, so that the bar never mixes with the output).
 """
 
 from __future__ import annotations
 
 import sys
+import threading
+import time
 from typing import IO, Any
 
-__all__ = ["ProgressBar", "make_progress"]
+__all__ = ["ProgressBar", "make_progress", "DELAY"]
+
+#: seconds a run lasts before a bar appears
+DELAY = 1.0
+_TICK = 0.25
 
 
 def _is_tty(stream: IO[Any]) -> bool:
@@ -37,6 +47,11 @@ class ProgressBar:
             (None, the default).
         stream: where to draw (default ``sys.stderr``).
         unit: the unit tqdm shows (default ``"step"``).
+        delay: seconds from the start before anything is drawn (default: :data:`DELAY`, read
+            when the bar is made).
+        label: what the ticker shows while no stage is reported (e.g. the command's name).
+        ticker: keep the elapsed time moving from a background thread (default: when
+            enabled).
 
     Attributes:
         enabled: whether it draws anything.
@@ -44,59 +59,130 @@ class ProgressBar:
     """
 
     def __init__(
-        self, enabled: bool | None = None, stream: IO[Any] | None = None, unit: str = "step"
+        self,
+        enabled: bool | None = None,
+        stream: IO[Any] | None = None,
+        unit: str = "step",
+        delay: float | None = None,
+        label: str = "working",
+        ticker: bool | None = None,
     ):
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = _is_tty(self.stream) if enabled is None else bool(enabled)
         self.unit = unit
+        self.delay = float(DELAY if delay is None else delay)
+        self.label = label
         self.calls = 0
+        self._start = time.monotonic()
         self._bar: Any = None
-        self._label: str | None = None
+        self._stage: str | None = None
+        self._lock = threading.RLock()
+        self._stopped = threading.Event()
+        self._thread: threading.Thread | None = None
+        if self.enabled and (ticker if ticker is not None else True):
+            self._thread = threading.Thread(target=self._tick, name="pkmtorque-progress")
+            self._thread.daemon = True
+            self._thread.start()
+
+    # ------------------------------------------------------------------ drawing
+    def _elapsed(self) -> float:
+        return time.monotonic() - self._start
+
+    def _new_bar(self, label: str, total: int | None) -> Any:
+        from tqdm import tqdm
+
+        kw: dict[str, Any] = {}
+        if total is None:
+            kw["bar_format"] = "{desc}: {elapsed}"
+        return tqdm(
+            total=total,
+            desc=label,
+            unit=self.unit,
+            file=self.stream,
+            leave=False,
+            dynamic_ncols=True,
+            delay=max(0.0, self.delay - self._elapsed()),
+            mininterval=0.1,
+            **kw,
+        )
 
     def __call__(self, label: str, done: int, total: int) -> None:
         """Advance the bar of ``label`` to ``done`` of ``total``."""
         self.calls += 1
-        if not self.enabled:
+        if not self.enabled or self._stopped.is_set():
             return
-        if label != self._label or self._bar is None or self._bar.total != total:
-            self._close_bar()
-            from tqdm import tqdm
+        with self._lock:
+            bar = self._bar
+            if label != self._stage or bar is None or bar.total != total:
+                self._close_bar()
+                self._bar = self._new_bar(label, total)
+                self._stage = label
+            self._bar.update(max(0, int(done) - int(self._bar.n)))
+            if done >= total:
+                self._close_bar()
 
-            self._bar = tqdm(
-                total=total,
-                desc=label,
-                unit=self.unit,
-                file=self.stream,
-                leave=False,
-                dynamic_ncols=True,
-            )
-            self._label = label
-        self._bar.update(max(0, int(done) - int(self._bar.n)))
-        if done >= total:
-            self._close_bar()
+    def _tick(self) -> None:
+        while not self._stopped.wait(_TICK):
+            if self._elapsed() < self.delay:
+                continue
+            with self._lock:
+                if self._stopped.is_set():
+                    return
+                if self._bar is None:
+                    self._bar = self._new_bar(self.label, None)
+                    self._stage = None
+                try:
+                    self._bar.refresh()
+                except (OSError, ValueError):  # the terminal went away
+                    return
 
     def _close_bar(self) -> None:
         if self._bar is not None:
-            self._bar.close()
+            try:
+                self._bar.close()
+            except (OSError, ValueError):
+                pass
         self._bar = None
-        self._label = None
+        self._stage = None
+
+    # ------------------------------------------------------------------ lifetime
+    def stop(self) -> None:
+        """Clear the bar and draw nothing more (before a command prints its report)."""
+        self._stopped.set()
+        with self._lock:
+            self._close_bar()
+        thread = self._thread
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout=1.0)
 
     def close(self) -> None:
-        """Close any open bar."""
-        self._close_bar()
+        """Close any open bar (the next update opens a new one); :meth:`stop` ends it all."""
+        with self._lock:
+            self._close_bar()
 
     def __enter__(self) -> ProgressBar:
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        self.close()
+        self.stop()
 
 
-def make_progress(json_output: bool = False, stream: IO[Any] | None = None) -> ProgressBar:
-    """The command line's bar: silent with ``--json`` or when stderr is not a terminal.
+def make_progress(
+    json_output: bool = False,
+    stream: IO[Any] | None = None,
+    enabled: bool | None = None,
+    label: str = "working",
+) -> ProgressBar:
+    """The command line's bar: on a terminal, unless the command prints JSON (stdout is for
+    machines then); ``enabled`` (``--progress/--no-progress``) decides over both.
 
     Args:
-        json_output: the command prints JSON (then never draw).
+        json_output: the command prints JSON (then no bar unless ``enabled``).
         stream: where to draw (default ``sys.stderr``).
+        enabled: True (``--progress``: draw even without a terminal, or with JSON), False
+            (``--no-progress``), None (only on a terminal, and not with JSON).
+        label: what the bar says while the command reports no stage.
     """
-    return ProgressBar(enabled=False if json_output else None, stream=stream)
+    if enabled is None and json_output:
+        enabled = False
+    return ProgressBar(enabled=enabled, stream=stream, label=label)

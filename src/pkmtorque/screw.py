@@ -18,7 +18,7 @@ sampled poses and reports the worst relative error.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -258,6 +258,12 @@ class CheckResult:
         poses: (N, m) poses checked.
         reference: name of the reference.
         skipped: poses skipped as singular or unreachable.
+        requested: the number of poses asked for (``samples``, or the poses given).
+        reasons: why poses were not checked: ``"unreachable"`` / ``"singular"`` (poses given
+            or sampled that IK or j refused) and ``"not sampled"`` (random moves from the seed
+            that found no regular pose, when fewer poses than ``samples`` could be sampled)
+            -> how many; the first message of each kind is in :attr:`examples`.
+        examples: reason -> the first error message of that kind.
     """
 
     max_rel_error: float
@@ -265,16 +271,45 @@ class CheckResult:
     poses: np.ndarray
     reference: str
     skipped: int = 0
+    requested: int = 0
+    reasons: dict[str, int] = field(default_factory=dict)
+    examples: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def checked(self) -> int:
+        """The number of poses compared."""
+        return len(self.errors)
+
+    def why_skipped(self) -> str:
+        """One phrase on the poses not checked (empty when every pose was checked)."""
+        if not self.reasons:
+            return ""
+        parts = [f"{n} {why}" for why, n in self.reasons.items()]
+        first = next(iter(self.examples.values()), "")
+        return ", ".join(parts) + (f" (first: {first})" if first else "")
+
+
+def _reason(exc: Exception) -> str:
+    return "singular" if isinstance(exc, SingularityError) else "unreachable"
 
 
 def sample_poses(
     mech: Mechanism, samples: int, radius: float | None = None, seed: int = 0
 ) -> np.ndarray:
     """Random reachable poses near the seed: configurations reached by random actuator
-    motions of up to ``radius`` rad (default 0.15) from q0, kept where regular."""
+    motions of up to ``radius`` rad (default 0.15) from q0, kept where regular (fewer than
+    ``samples`` when too few random moves reach a regular pose)."""
+    return _sample_poses(mech, samples, radius, seed)[0]
+
+
+def _sample_poses(
+    mech: Mechanism, samples: int, radius: float | None, seed: int
+) -> tuple[np.ndarray, dict[str, str]]:
+    """The poses, and the first failure of each kind (``unreachable``/``singular``)."""
     rng = np.random.default_rng(seed)
     radius = 0.15 if radius is None else radius
     poses = [mech.pose(mech.q0)]
+    failures: dict[str, str] = {}
     attempts = 0
     while len(poses) < samples and attempts < 20 * samples:
         attempts += 1
@@ -288,10 +323,11 @@ def sample_poses(
 
             q = assemble(mech, q)
             mech.actuation_matrix(q)
-        except (KinematicsError, SingularityError):
+        except (KinematicsError, SingularityError) as exc:
+            failures.setdefault(_reason(exc), str(exc))
             continue
         poses.append(mech.pose(q))
-    return np.array(poses[:samples])
+    return np.array(poses[:samples]), failures
 
 
 def check(
@@ -311,6 +347,14 @@ def check(
         samples: number of poses when ``poses`` is not given.
         poses: (N, m) poses to check at.
         seed: random seed for sampling.
+
+    Returns:
+        The :class:`CheckResult`; its ``reasons`` say why poses were not checked.
+
+    Raises:
+        NameNotFound: an unknown reference name (key ``reference``); InputError: ``samples``
+            below 1 (key ``samples``), a reference of the wrong shape; KinematicsError: no
+            pose could be checked (the message says why).
     """
     if isinstance(reference, str):
         name = reference
@@ -321,15 +365,29 @@ def check(
         if name not in refs:
             from .errors import NameNotFound
 
-            raise NameNotFound("reference", name, list(refs))
+            raise NameNotFound("reference", name, list(refs), key="reference")
         fn = refs[name]
     else:
         name = getattr(reference, "__name__", "user function")
         fn = reference
+    examples: dict[str, str] = {}
+    reasons: dict[str, int] = {}
     if poses is None:
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
+            raise InputError(f"expected an integer, got {samples!r}", key="samples")
         if samples < 1:
-            raise InputError(f"--samples: expected at least 1, got {samples}")
-        poses = sample_poses(mech, samples, seed=seed)
+            raise InputError(f"expected at least 1, got {samples}", key="samples", value=samples)
+        requested = int(samples)
+        poses, failures = _sample_poses(mech, requested, None, seed)
+        if len(poses) < requested:
+            reasons["not sampled"] = requested - len(poses)
+            examples["not sampled"] = (
+                "random actuator moves of up to 0.15 rad from the seed reached no regular pose"
+                + (f": {next(iter(failures.values()))}" if failures else "")
+            )
+    else:
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+        requested = len(poses)
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     errors, kept, skipped = [], [], 0
     q = mech.q0
@@ -337,18 +395,25 @@ def check(
         try:
             q = mech.ik(pose, q)
             j = mech.actuation_matrix(q)
-        except (KinematicsError, SingularityError):
+        except (KinematicsError, SingularityError) as exc:
             skipped += 1
+            why = _reason(exc)
+            reasons[why] = reasons.get(why, 0) + 1
+            examples.setdefault(why, str(exc))
             continue
         jr = np.asarray(fn(q), dtype=float)
         if jr.shape != j.shape:
             raise InputError(
                 f"reference j has shape {jr.shape}, expected {j.shape} "
-                f"(rows {', '.join(mech.task)}; columns {', '.join(mech.actuated)})"
+                f"(rows {', '.join(mech.task)}; columns {', '.join(mech.actuated)})",
+                key="reference",
             )
         errors.append(np.linalg.norm(jr - j) / max(np.linalg.norm(j), 1e-300))
         kept.append(pose)
     if not errors:
-        raise KinematicsError("check: no pose could be evaluated (all singular or unreachable)")
+        why = "; ".join(f"{n} {r}: {examples[r]}" for r, n in reasons.items())
+        raise KinematicsError(f"check: no pose could be evaluated ({why})")
     err = np.array(errors)
-    return CheckResult(float(err.max()), err, np.array(kept), name, skipped)
+    return CheckResult(
+        float(err.max()), err, np.array(kept), name, skipped, requested, reasons, examples
+    )

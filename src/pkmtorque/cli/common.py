@@ -1,4 +1,5 @@
-"""Helpers shared by the command groups: loading, parsing vectors, output."""
+"""Helpers shared by the command groups: loading, parsing vectors, output, and the one table
+that maps the library's error keys to the options that set them (:data:`OPTIONS`)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import write_atomic
+from ..errors import InputError, MechanismFileError, PkmError
+from ..fileio import OutputFiles, write_atomic
 
 __all__ = [
     "add_mechanism_args",
@@ -24,10 +25,50 @@ __all__ = [
     "write_atomic",
     "format_table",
     "jsonable",
-    "guard_outputs",
     "mechanism_inputs",
     "methods_help",
+    "OPTIONS",
+    "MAX_SAMPLES",
+    "option_for",
+    "restate",
+    "command_options",
+    "count",
+    "fmt_number",
+    "fmt_values",
+    "output_files",
+    "report_stream",
 ]
+
+#: the library's error keys (the Python API's parameter names, :class:`PkmError.key`) -> the
+#: command-line options that set them, the first one a command has being named: ``method`` is
+#: ``--method`` for ``distribute`` and ``--methods`` along a path. A dotted key names a part of
+#: its head's value: ``hold.rz`` -> ``--hold rz``, ``circle.radius`` -> ``--circle radius``.
+#: Errors about a mechanism file (:class:`MechanismFileError`) keep their file keys. Add a row
+#: here with every option whose value reaches the library.
+OPTIONS: dict[str, tuple[str, ...]] = {
+    "pose": ("--pose",),
+    "wrench": ("--wrench",),
+    "samples": ("--samples",),
+    "hold": ("--hold",),
+    "end_effector": ("--end-effector",),
+    "task": ("--task",),
+    "method": ("--method", "--methods"),
+    "methods": ("--methods", "--method"),
+    "lower": ("--limits",),
+    "upper": ("--limits",),
+    "weights": ("--weights",),
+    "circle": ("--circle",),
+    "waypoints": ("--waypoints",),
+    "csv": ("--csv",),
+    "reference": ("--reference",),
+    "cases": ("--cases",),
+    "package_dirs": ("--package-dir",),
+    "plane_normal": ("--plane-normal",),
+}
+
+#: the most samples a path may have on the command line (beyond it the arrays alone fill
+#: gigabytes)
+MAX_SAMPLES = 10_000_000
 
 
 def add_mechanism_args(p: argparse.ArgumentParser) -> None:
@@ -52,13 +93,86 @@ def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
 
     for option, value in (("--end-effector", args.end_effector), ("--task", args.task)):
         if value is not None and not str(value).strip():
-            raise InputError(f"{option}: empty value")
+            raise InputError("empty value", key=option)
+    check_input(args.mech, "MECH")
     mech = load(args.mech, end_effector=args.end_effector, task=args.task)
     if need_ee and mech.end_effector is None:
         raise InputError(
             f"{args.mech}: the file names no end-effector: give --end-effector FRAME --task COORDS"
         )
     return mech
+
+
+def check_input(text: str, key: str) -> None:
+    """An input file name the file system can hold (a clean error instead of ``OSError``)."""
+    import errno
+    import os
+
+    try:
+        os.stat(text)
+    except FileNotFoundError:
+        return  # the loaders say so, with the alternatives (bundled names)
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise InputError(
+                f"file name too long ({len(os.fsencode(str(text)))} bytes): '{str(text)[:40]}...'",
+                key=key,
+            ) from None
+        raise InputError(
+            f"cannot read: {exc.strerror or exc}", key=key, location=str(text)
+        ) from None
+    except ValueError:
+        raise InputError("a file name with a NUL character", key=key) from None
+
+
+def count(minimum: int = 1, maximum: int = MAX_SAMPLES, what: str = "an integer"):
+    """An argparse ``type``: an integer in [minimum, maximum], refused in one line."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(str(text).strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected at least {minimum}, got {value}")
+        if value > maximum:
+            shown = str(value) if len(str(value)) <= 24 else f"{str(value)[:12]}... "
+            raise argparse.ArgumentTypeError(f"expected at most {maximum}, got {shown}")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
+def fmt_number(value: float, digits: int = 6) -> str:
+    """``{:.6g}`` without floating-point dust: |v| below 1e-12 prints as 0, never -0 or
+    -6e-17 (poses in m and rad, efforts in N·m or N)."""
+    v = float(value)
+    if abs(v) < 1e-12:
+        v = 0.0
+    return f"{v:.{digits}g}"
+
+
+def fmt_values(names, values, units=None, digits: int = 6) -> str:
+    """``x = 0.08 m, y = 0.26 m, rz = 0 rad`` (units from the coordinate or component names
+    when ``units`` is None)."""
+    parts = []
+    for k, (n, v) in enumerate(zip(names, values)):
+        u = units[k] if units is not None else _unit_of(n)
+        parts.append(f"{n} = {fmt_number(v, digits)}" + (f" {u}" if u else ""))
+    return ", ".join(parts)
+
+
+def _unit_of(name: str) -> str:
+    if name in ("x", "y", "z"):
+        return "m"
+    if name in ("rx", "ry", "rz"):
+        return "rad"
+    if name in ("fx", "fy", "fz"):
+        return "N"
+    if name in ("mx", "my", "mz"):
+        return "N·m"
+    return ""
 
 
 def parse_vector(
@@ -68,16 +182,16 @@ def parse_vector(
     parts = str(text).replace(";", ",").split(",")
     empty = [k + 1 for k, s in enumerate(parts) if s.strip() == ""]
     if empty:
-        raise InputError(f"{what}: empty value (number {empty[0]} of {len(parts)}) in '{text}'")
+        raise InputError(f"empty value (number {empty[0]} of {len(parts)}) in '{text}'", key=what)
     try:
         vals = np.array([float(s) for s in parts])
     except ValueError:
-        raise InputError(f"{what}: expected comma-separated numbers, got '{text}'") from None
+        raise InputError(f"expected comma-separated numbers, got '{text}'", key=what) from None
     if n is not None and vals.size != n:
         lbl = f" ({','.join(names)})" if names else ""
-        raise InputError(f"{what}: expected {n} values{lbl}, got {vals.size}")
+        raise InputError(f"expected {n} values{lbl}, got {vals.size}", key=what)
     if not np.all(np.isfinite(vals)):
-        raise InputError(f"{what}: NaN or infinite value in '{text}'")
+        raise InputError(f"NaN or infinite value in '{text}'", key=what)
     return vals
 
 
@@ -99,16 +213,16 @@ def parse_named_values(
             if not part.strip():
                 continue
             if "=" not in part:
-                raise InputError(f"{what}: expected NAME=VALUE, got '{part}'")
+                raise InputError(f"expected NAME=VALUE, got '{part}'", key=what)
             name, value = (s.strip() for s in part.split("=", 1))
             if name not in valid:
                 raise NameNotFound("name", name, valid, what)
             try:
                 v = float(value)
             except ValueError:
-                raise InputError(f"{what}: '{name}={value}' is not a number") from None
+                raise InputError(f"'{name}={value}' is not a number", key=what) from None
             if not math.isfinite(v):
-                raise InputError(f"{what}: '{name}={value}' is not finite")
+                raise InputError(f"'{name}={value}' is not finite", key=what)
             out[name] = v
     return out
 
@@ -175,34 +289,6 @@ def format_table(
     return "\n".join(lines)
 
 
-def guard_outputs(inputs: list[Any], outputs: dict[str, Any]) -> None:
-    """Refuse outputs that would overwrite an input or each other (before any work is done).
-
-    Args:
-        inputs: paths the command reads (mechanism file, its URDF, a CSV of poses, ...).
-        outputs: option name -> path the command will write (``None`` entries are skipped).
-
-    Raises:
-        InputError: naming the option and the file it would clobber.
-    """
-    seen: dict[Path, str] = {}
-    ins = {Path(p).resolve(): str(p) for p in inputs if p is not None}
-    for option, path in outputs.items():
-        if path is None:
-            continue
-        if str(path).strip() == "":
-            raise InputError(f"{option}: empty file name")
-        real = Path(path).resolve()
-        if real in ins:
-            raise InputError(
-                f"{option} {path}: that is an input of this command ({ins[real]}); "
-                "choose another file name"
-            )
-        if real in seen:
-            raise InputError(f"{option} {path}: {seen[real]} writes the same file")
-        seen[real] = option
-
-
 def mechanism_inputs(mech) -> list[Path]:
     """The files a loaded mechanism came from (its YAML or MJCF and its URDF)."""
     spec = getattr(mech, "spec", None)
@@ -226,3 +312,49 @@ def methods_help() -> str:
     if square:
         text += f"; {listed(square)} need a regular square sub-matrix of j"
     return text
+
+
+# ------------------------------------------------------------------------ errors -> options
+def command_options(args: argparse.Namespace | None) -> set[str]:
+    """The long options of the command that parsed ``args`` (from its destinations)."""
+    if args is None:
+        return set()
+    return {"--" + str(dest).replace("_", "-") for dest in vars(args)}
+
+
+def option_for(key: str | None, options: set[str]) -> str | None:
+    """The option that sets the library's parameter ``key`` (:data:`OPTIONS`), or None.
+
+    ``hold.rz`` -> ``--hold rz``; ``wrench`` -> ``--wrench``; a key no option of this command
+    sets -> None.
+    """
+    if not key:
+        return None
+    cut = min((k for k in (key.find("."), key.find("[")) if k > 0), default=len(key))
+    head, rest = key[:cut], key[cut:]
+    for option in OPTIONS.get(head, ()):
+        if option in options:
+            if rest.startswith("."):
+                return f"{option} {rest[1:]}"
+            return option + rest
+    return None
+
+
+def restate(err: PkmError, args: argparse.Namespace | None) -> PkmError:
+    """The error with its ``key`` replaced by the option that set it (from the fields alone;
+    the message is composed anew). Errors about a mechanism file keep their file keys."""
+    if isinstance(err, MechanismFileError):
+        return err
+    option = option_for(err.key, command_options(args))
+    return err.restated(key=option) if option is not None else err
+
+
+# ---------------------------------------------------------------------------------- outputs
+def output_files(inputs: list[Any]) -> OutputFiles:
+    """The :class:`pkmtorque.fileio.OutputFiles` of a command (``-`` writes to stdout)."""
+    return OutputFiles(inputs=inputs)
+
+
+def report_stream(out: OutputFiles | None):
+    """Where a command prints its report: stdout, or stderr when an output claimed ``-``."""
+    return sys.stderr if out is not None and out.to_stdout else sys.stdout

@@ -7,10 +7,13 @@ import sys
 
 import numpy as np
 
-from ..errors import InfeasibleError, InputError
+from ..errors import InfeasibleError, InputError, NameNotFound, SingularityError
 from .common import (
     add_mechanism_args,
+    count,
     emit_json,
+    fmt_number,
+    fmt_values,
     format_table,
     load_mechanism,
     methods_help,
@@ -50,14 +53,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         "for the 2-RRR, the paper's Table I) at sampled poses.",
     )
     add_mechanism_args(p)
-    p.add_argument("--samples", type=int, default=20, help="number of poses (default 20)")
+    p.add_argument(
+        "--samples", type=count(1, 100_000), default=20, help="number of poses (default 20)"
+    )
     p.add_argument(
         "--reference",
         choices=("reciprocal", "choi2rrr"),
         default=None,
         help="reference j (default: reciprocal, plus choi2rrr for the 2-RRR)",
     )
-    p.add_argument("--seed", type=int, default=0, help="random seed for the poses")
+    p.add_argument(
+        "--seed",
+        type=count(0, 2**63 - 1, "a non-negative integer"),
+        default=0,
+        help="random seed for the poses",
+    )
     p.add_argument(
         "--tol",
         type=float,
@@ -91,8 +101,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--limits",
         metavar="L",
-        help="actuator bounds: one symmetric bound, n of them, or "
-        "lo1:hi1,lo2:hi2,... [N·m or N] (overrides the file's limits)",
+        help="actuator bounds [N·m or N, as each actuator is]: one symmetric bound, n of them, "
+        "lo1:hi1,lo2:hi2,..., or NAME=B / NAME=lo:hi items for some actuators (the others "
+        "keep the file's limits); overrides the file's limits",
+    )
+    p.add_argument(
+        "--weights",
+        metavar="W",
+        help="actuator ratings [N·m or N]: one per actuator, or NAME=W items (the others 1); "
+        "minmax then minimises max |tau_i| / W_i",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_distribute)
@@ -141,7 +158,8 @@ def cmd_info(args) -> int:
 
 def _jacobian_table(mech, j) -> str:
     rows = [[comp] + list(row) for comp, row in zip(mech.wrench_components, j)]
-    return format_table(rows, ["w \\ tau"] + list(mech.actuated), "{:.6g}")
+    rows = [[r[0]] + [fmt_number(v) for v in r[1:]] for r in rows]
+    return format_table(rows, ["w \\ tau"] + list(mech.actuated))
 
 
 def cmd_jacobian(args) -> int:
@@ -169,10 +187,13 @@ def cmd_jacobian(args) -> int:
             }
         )
         return 0
-    print(f"{mech.name} at pose " + ", ".join(f"{t} = {v:.6g}" for t, v in zip(mech.task, pose)))
+    print(f"{mech.name} at pose {fmt_values(mech.task, pose)}")
     print("w = j @ tau   (w at the end-effector origin, world axes; tau in the actuated order)")
     print(_jacobian_table(mech, act.j))
-    print(f"sigma_min(j) = {act.sigma_min:.6g}   sigma_min(J_e G) = {act.sigma_task:.6g}")
+    print(
+        f"sigma_min(j) = {fmt_number(act.sigma_min)}   "
+        f"sigma_min(J_e G) = {fmt_number(act.sigma_task)}"
+    )
     return 0
 
 
@@ -187,12 +208,8 @@ def cmd_check(args) -> int:
         and mech.task == ("x", "y", "rz")
     ):
         refs.append("choi2rrr")
-    if args.samples < 1:
-        raise InputError(f"--samples: expected at least 1, got {args.samples}")
-    if args.seed < 0:
-        raise InputError(f"--seed: expected a non-negative integer, got {args.seed}")
     if not (np.isfinite(args.tol) and args.tol > 0):
-        raise InputError(f"--tol: expected a positive number, got {args.tol}")
+        raise InputError(f"expected a positive number, got {args.tol}", key="--tol")
     results = [check(mech, ref, samples=args.samples, seed=args.seed) for ref in refs]
     worst = max(r.max_rel_error for r in results)
     if args.json:
@@ -204,8 +221,11 @@ def cmd_check(args) -> int:
                     {
                         "reference": r.reference,
                         "max_rel_error": r.max_rel_error,
-                        "poses": len(r.errors),
+                        "poses": r.checked,
                         "skipped": r.skipped,
+                        "requested": r.requested,
+                        "not_checked": dict(r.reasons),
+                        "why": dict(r.examples),
                     }
                     for r in results
                 ],
@@ -217,11 +237,16 @@ def cmd_check(args) -> int:
         print(f"{mech.name}: numerical j against screw theory")
         print(
             format_table(
-                [[r.reference, len(r.errors), r.skipped, r.max_rel_error] for r in results],
-                ["reference", "poses", "skipped", "worst rel. error"],
+                [[r.reference, f"{r.checked} of {r.requested}", r.max_rel_error] for r in results],
+                ["reference", "poses checked", "worst rel. error"],
                 "{:.3e}",
             )
         )
+        for r in results:
+            if r.reasons:
+                print(
+                    f"{r.reference}: {r.requested - r.checked} poses not checked: {r.why_skipped()}"
+                )
         print(
             f"worst relative error {worst:.3e} ({'ok' if worst <= args.tol else 'TOO LARGE'}, "
             f"tolerance {args.tol:g})"
@@ -229,71 +254,154 @@ def cmd_check(args) -> int:
     return 0 if worst <= args.tol else 1
 
 
-def parse_limits(text: str, n: int, names) -> tuple[np.ndarray, np.ndarray]:
-    """``--limits``: ``B`` (all symmetric), ``b1,...,bn`` or ``lo1:hi1,...``."""
+def _bound(part: str, name: str | None) -> tuple[float, float]:
+    """``B`` (symmetric, > 0) or ``lo:hi``."""
+    what = f"'{name}={part}'" if name else f"'{part}'"
+    try:
+        if ":" in part:
+            a, b = part.split(":", 1)
+            lo, hi = float(a), float(b)
+        else:
+            b = float(part)
+            if not b > 0:
+                raise InputError(
+                    f"a symmetric bound must be positive, got {what} "
+                    "(for one-sided or asymmetric bounds write lo:hi)",
+                    key="--limits",
+                )
+            lo, hi = -b, b
+    except ValueError:
+        raise InputError(f"{what} is not a number or lo:hi pair", key="--limits") from None
+    if np.isnan(lo) or np.isnan(hi):
+        raise InputError(f"NaN bound in {what}", key="--limits")
+    return lo, hi
+
+
+def parse_limits(text: str, n: int, names, base=None) -> tuple[np.ndarray, np.ndarray]:
+    """``--limits``: ``B`` (all symmetric), ``b1,...,bn``, ``lo1:hi1,...``, or ``NAME=B`` /
+    ``NAME=lo:hi`` items for some actuators (the others keep ``base``, the file's bounds)."""
     parts = [s.strip() for s in text.split(",")]
     if not text.strip() or any(not part for part in parts):
-        raise InputError(f"--limits: empty bound in '{text}' (give B, b1,...,bn or lo:hi,...)")
-    lo, hi = np.empty(len(parts)), np.empty(len(parts))
-    for k, part in enumerate(parts):
-        try:
-            if ":" in part:
-                a, b = part.split(":", 1)
-                lo[k], hi[k] = float(a), float(b)
-            else:
-                b = float(part)
-                if not b > 0:
-                    raise InputError(
-                        f"--limits: a symmetric bound must be positive, got '{part}' "
-                        "(for one-sided or asymmetric bounds write lo:hi)"
-                    )
-                lo[k], hi[k] = -b, b
-        except ValueError:
-            raise InputError(f"--limits: '{part}' is not a number or lo:hi pair") from None
-    if len(parts) == 1:
-        lo, hi = np.full(n, lo[0]), np.full(n, hi[0])
-    elif len(parts) != n:
         raise InputError(
-            f"--limits: expected 1 or {n} bounds ({', '.join(names)}), got {len(parts)}"
+            f"empty bound in '{text}' (give B, b1,...,bn, lo:hi,... or NAME=B,...)",
+            key="--limits",
         )
-    if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
-        raise InputError("--limits: NaN bound")
+    named = ["=" in part for part in parts]
+    if any(named):
+        if not all(named):
+            raise InputError(
+                f"'{text}' mixes NAME=B items with bare bounds: name every one, or none",
+                key="--limits",
+            )
+        lo, hi = (np.full(n, -np.inf), np.full(n, np.inf)) if base is None else base
+        lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+        seen: set[str] = set()
+        for part in parts:
+            name, value = (s.strip() for s in part.split("=", 1))
+            if name not in names:
+                raise NameNotFound("actuator", name, names, key="--limits")
+            if name in seen:
+                raise InputError(f"'{name}' is given twice", key="--limits")
+            seen.add(name)
+            k = list(names).index(name)
+            lo[k], hi[k] = _bound(value, name)
+    else:
+        pairs = [_bound(part, None) for part in parts]
+        lo, hi = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+        if len(parts) == 1:
+            lo, hi = np.full(n, lo[0]), np.full(n, hi[0])
+        elif len(parts) != n:
+            raise InputError(
+                f"expected 1 or {n} bounds ({', '.join(names)}), got {len(parts)}",
+                key="--limits",
+            )
     bad = np.flatnonzero(lo > hi)
     if bad.size:
         k = int(bad[0])
         raise InputError(
-            f"--limits: lower bound {lo[k]:g} exceeds upper bound {hi[k]:g} for '{names[k]}'"
+            f"lower bound {lo[k]:g} exceeds upper bound {hi[k]:g} for '{names[k]}'",
+            key="--limits",
         )
     return lo, hi
 
 
+def parse_weights(text: str, names) -> np.ndarray:
+    """``--weights``: one positive rating per actuator, or ``NAME=W`` items (the others 1)."""
+    parts = [s.strip() for s in text.split(",")]
+    n = len(names)
+    if any("=" in part for part in parts):
+        w = np.ones(n)
+        for part in parts:
+            if "=" not in part:
+                raise InputError(
+                    f"'{text}' mixes NAME=W items with bare ratings: name every one, or none",
+                    key="--weights",
+                )
+            name, value = (s.strip() for s in part.split("=", 1))
+            if name not in names:
+                raise NameNotFound("actuator", name, names, key="--weights")
+            w[list(names).index(name)] = parse_vector(value, "--weights", 1)[0]
+    else:
+        w = parse_vector(text, "--weights", n, tuple(names))
+    if np.any(w <= 0):
+        k = int(np.flatnonzero(w <= 0)[0])
+        raise InputError(
+            f"a rating must be positive, got {w[k]:g} for '{names[k]}'", key="--weights"
+        )
+    return w
+
+
+def _square_error(exc: SingularityError, method: str) -> SingularityError:
+    """A square sub-matrix method met a singular one: say so in the CLI's terms."""
+    return SingularityError(
+        f"{method} solves a square sub-matrix of j, singular at this pose (sigma_min "
+        f"{exc.sigma_min:.3g}); --method minmax needs none",
+        exc.kind,
+        exc.sigma_min,
+        exc.index,
+        key="--method",
+    )
+
+
 def cmd_distribute(args) -> int:
-    from ..distribution import distribute
-    from .studies import option_names
+    from ..distribution import METHODS, distribute
+    from ..studies import effort_unit
 
     mech = load_mechanism(args)
     q, pose = _configuration(mech, args.pose)
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     j = mech.actuation_matrix(q)
     if args.limits is not None:
-        lo, hi = parse_limits(args.limits, mech.n_actuated, mech.actuated)
+        lo, hi = parse_limits(args.limits, mech.n_actuated, mech.actuated, mech.bounds())
     else:
         lo, hi = mech.bounds()
+    weights = None if args.weights is None else parse_weights(args.weights, mech.actuated)
     bounded = bool(np.any(np.isfinite(lo)) or np.any(np.isfinite(hi)))
-    with option_names("--method"):
-        d = distribute(
+
+    def run(method):
+        return distribute(
             j,
             w,
-            args.method,
+            method,
             lower=lo if bounded else None,
             upper=hi if bounded else None,
+            weights=weights,
             actuated=list(mech.actuated),
         )
+
+    try:
+        d = run(args.method)
+    except SingularityError as exc:
+        if exc.kind == "square":
+            raise _square_error(exc, args.method) from None
+        raise
     if not np.all(np.isfinite(d.tau)):
         raise InputError(
-            f"--wrench: {args.wrench} is beyond what can be distributed in floating point "
-            "(the torques overflow); give it in SI units of a sensible size"
+            f"{args.wrench} is beyond what can be distributed in floating point "
+            "(the torques overflow); give it in SI units of a sensible size",
+            key="--wrench",
         )
+    unit = effort_unit(mech)[0]
     out = {
         "name": mech.name,
         "pose": dict(zip(mech.task, pose)),
@@ -305,10 +413,13 @@ def cmd_distribute(args) -> int:
         "residual": d.residual,
         "j": j,
         "wrench": dict(zip(mech.wrench_components, w)),
+        "unit": unit,
     }
     for extra in ("lower_bound", "unique", "violation"):
         if getattr(d, extra, None) is not None:
             out[extra] = getattr(d, extra)
+    if weights is not None:
+        out["weights"] = dict(zip(mech.actuated, weights))
     if bounded:
         out["limits"] = {
             a: [float(a_lo), float(a_hi)] for a, a_lo, a_hi in zip(mech.actuated, lo, hi)
@@ -316,25 +427,39 @@ def cmd_distribute(args) -> int:
     if not d.feasible:
         if args.json:
             emit_json(out)
+        record = METHODS.get(d.method)
+        if record is not None and not record.bounds:
+            held = [m for m, r in METHODS.items() if r.bounds]
+            hint = ""
+            if held and run(held[0]).feasible:
+                hint = f"; --method {held[0]} holds this wrench within them"
+            elif held:
+                hint = f"; no torques within the limits hold it ({held[0]} finds none either)"
+            raise InfeasibleError(
+                f"{mech.name}: the {d.method} torques break the limits (by "
+                f"{d.violation:.6g} {unit}): {d.method} ignores limits{hint}",
+                d.violation,
+            )
         raise InfeasibleError(
             f"{mech.name}: no torques within the limits hold this wrench "
-            f"(smallest violation {d.violation:.6g})",
+            f"(smallest violation {d.violation:.6g} {unit})",
             d.violation,
         )
     if args.json:
         emit_json(out)
         return 0
     print(
-        f"{mech.name} at pose "
-        + ", ".join(f"{t} = {v:.6g}" for t, v in zip(mech.task, pose))
-        + ", wrench "
-        + ", ".join(f"{c} = {v:g}" for c, v in zip(mech.wrench_components, w))
+        f"{mech.name} at pose {fmt_values(mech.task, pose)}, "
+        f"wrench {fmt_values(mech.wrench_components, w)}"
     )
     print(
         format_table(
-            [[a, t] for a, t in zip(mech.actuated, d.tau)], ["actuator", "tau [N·m or N]"], "{:.6g}"
+            [[a, fmt_number(t)] for a, t in zip(mech.actuated, d.tau)],
+            ["actuator", f"tau [{unit}]"],
         )
     )
-    print(f"method {d.method}: max |tau| = {d.max_abs:.6g}, residual {d.residual:.2e}")
+    print(
+        f"method {d.method}: max |tau| = {fmt_number(d.max_abs)} {unit}, residual {d.residual:.2e}"
+    )
     sys.stdout.flush()
     return 0

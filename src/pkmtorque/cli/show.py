@@ -11,9 +11,10 @@ import warnings
 import numpy as np
 
 from ..errors import InputError, PkmError
+from ..fileio import OutputFiles
 from .common import (
     add_mechanism_args,
-    guard_outputs,
+    fmt_number,
     load_mechanism,
     mechanism_inputs,
     parse_pose,
@@ -118,10 +119,18 @@ def _torques(mech, q, w, method):
 def cmd_show(args) -> int:
     if args.html is None and not args.open:
         raise InputError(_WHAT_TO_DO)
-    from .. import viz
 
     mech = load_mechanism(args, need_ee=bool(args.pose or args.wrench))
-    guard_outputs(mechanism_inputs(mech), {"--html": args.html})
+    with OutputFiles(inputs=mechanism_inputs(mech)) as out:
+        if args.html == "-":
+            raise InputError("a page cannot go to standard output: give a file name", key="--html")
+        out.claim(args.html, "--html")
+        return _show(args, mech, out)
+
+
+def _show(args, mech, out: OutputFiles) -> int:
+    from .. import viz
+
     pose = parse_pose(mech, args.pose)
     w = None
     if args.wrench is not None:
@@ -130,33 +139,30 @@ def cmd_show(args) -> int:
     if args.plane_normal is not None:
         normal = parse_vector(args.plane_normal, "--plane-normal", 3, ("nx", "ny", "nz"))
         if not np.any(normal):
-            raise InputError("--plane-normal: the normal is zero")
+            raise InputError("the normal is zero", key="--plane-normal")
     for d in args.package_dir:
         if not os.path.isdir(d):
-            raise InputError(f"--package-dir: '{d}' is not a folder")
-    from .studies import option_names
-
+            raise InputError(f"'{d}' is not a folder", key="--package-dir")
     if w is not None:
         from ..studies import check_methods
 
-        with option_names("--method"):
-            check_methods([args.method])
+        check_methods([args.method])
     q = mech.q0 if pose is None else mech.ik(pose)
     tau = None
     if w is not None:
-        with option_names("--method"):
-            tau, dist = _torques(mech, q, w, args.method)
+        tau, dist = _torques(mech, q, w, args.method)
         print(
             f"{getattr(dist, 'method', args.method)}: "
-            + ", ".join(f"{a} = {t:.6g}" for a, t in zip(mech.actuated, tau, strict=True))
-            + f" (max |tau| = {np.abs(tau).max():.6g})"
+            + ", ".join(f"{a} = {fmt_number(t)}" for a, t in zip(mech.actuated, tau, strict=True))
+            + f" (max |tau| = {fmt_number(np.abs(tau).max())})"
         )
     kw = {"package_dirs": args.package_dir, "plane_normal": normal}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", viz.VizWarning)
         if args.html:
-            out = viz.export_html(mech, q, args.html, tau=tau, wrench=w, **kw)
-            print(f"wrote {out}")
+            viz.export_html(mech, q, out.staging_path(args.html), tau=tau, wrench=w, **kw)
+            out.commit()
+            print(f"wrote {args.html}")
         url = None
         if args.open:
             url = viz.serve(mech, q, tau=tau, wrench=w, **kw)

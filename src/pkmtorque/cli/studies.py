@@ -15,27 +15,31 @@ PATH is exactly one of ``--circle CX,CY,R``, ``--waypoints "x,y,..;x,y,..;.."`` 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..errors import InfeasibleError, InputError, MissingDependency, PkmError, SingularityError
+from ..errors import InfeasibleError, InputError, MissingDependency, SingularityError
+from ..fileio import OutputFiles
 from .common import (
+    MAX_SAMPLES,
     add_mechanism_args,
+    count,
     emit_json,
+    fmt_values,
     format_table,
-    guard_outputs,
     load_mechanism,
     mechanism_inputs,
     methods_help,
     parse_vector,
-    write_atomic,
+    report_stream,
 )
 
 __all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
+
+#: what ``-`` as an output file means
+STDOUT = "-"
 
 #: the figures ``reproduce`` and ``report`` write, per case: name pattern -> what it is
 FIGURES = {
@@ -61,7 +65,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--out-csv",
         metavar="OUT",
-        help="write the profiles: sample, pose coordinates, tau_<method>_<actuator>",
+        help="write the profiles: sample, pose coordinates, tau_<method>_<actuator> "
+        "('-': standard output, the report then goes to stderr)",
     )
     p.add_argument(
         "--plot",
@@ -135,9 +140,9 @@ def _path_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--samples",
-        type=int,
+        type=count(1, MAX_SAMPLES),
         default=None,
-        help="samples of a circle (default 360) or polyline (default 200)",
+        help=f"samples of a circle (default 360) or polyline (default 200), at most {MAX_SAMPLES}",
     )
     p.add_argument(
         "--hold",
@@ -162,43 +167,6 @@ def _path_args(p: argparse.ArgumentParser) -> None:
 
 
 # ---------------------------------------------------------------------------------- helpers
-#: the library's parameter names -> the options they come from on the command line
-_OPTION_NAMES = {
-    "points": "--waypoints",
-    "waypoints": "--waypoints",
-    "circle": "--circle",
-    "center": "--circle: centre",
-    "radius": "--circle: radius",
-    "samples": "--samples",
-    "methods": "--methods",
-    "method": "--method",
-    "hold": "--hold",
-}
-
-
-@contextlib.contextmanager
-def option_names(method_option: str = "--methods") -> Iterator[None]:
-    """Restate the library's errors with the command-line options they come from.
-
-    ``points: ...`` becomes ``--waypoints: ...``, ``use method='minmax'`` becomes
-    ``use --methods minmax`` (or ``method_option``), and so on; the error keeps its class.
-    """
-    try:
-        yield
-    except PkmError as exc:
-        msg = str(exc)
-        head, sep, rest = msg.partition(": ")
-        if sep and head in _OPTION_NAMES:
-            name = _OPTION_NAMES[head]
-            if head in ("methods", "method"):
-                name = method_option
-            msg = f"{name}: {rest}"
-        msg = msg.replace("use method='minmax'", f"use {method_option} minmax")
-        msg = msg.replace("do not give samples", "do not give --samples")
-        exc.args = (msg,)
-        raise
-
-
 def _check_cells(text: str, what: str, sep: str = ",") -> None:
     """No empty value between separators (parse_vector would drop it)."""
     cells = str(text).split(sep)
@@ -241,38 +209,53 @@ def _build_path(mech, args):
     else:
         csv = args.csv
     hold = [h for item in (args.hold or []) for h in item.split(",") if h.strip()]
-    with option_names():
-        return make_path(
-            mech, circle=circle, waypoints=waypoints, csv=csv, samples=args.samples, hold=hold
-        )
+    return make_path(
+        mech, circle=circle, waypoints=waypoints, csv=csv, samples=args.samples, hold=hold
+    )
 
 
-def _check_output(path: str | None, what: str) -> None:
-    """Fail before the work, not after it: the folder must exist."""
-    if path is None:
-        return
-    if str(path).strip() == "":
-        raise InputError(f"{what}: empty file name")
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{what} {path}: folder '{folder}' does not exist")
-    if p.is_dir():
-        raise InputError(f"{what} {path}: is a folder, not a file name")
+def _held_note(path_info: dict, args) -> str:
+    """Which coordinates the path holds at the seed's values (not set by --hold): said, not
+    done silently."""
+    given = {h.split("=", 1)[0].strip() for item in (args.hold or []) for h in item.split(",")}
+    moves_all = path_info.get("kind") == "csv" or (
+        path_info.get("kind") == "waypoints"
+        and args.waypoints is not None
+        and all(len(r.split(",")) > 2 for r in args.waypoints.split(";"))
+    )
+    if moves_all:
+        return ""
+    held = {t: v for t, v in (path_info.get("hold") or {}).items() if t not in given}
+    if not held:
+        return ""
+    return (
+        f"holding {fmt_values(list(held), list(held.values()))} at the seed configuration's "
+        "values (set them with --hold NAME=VALUE)"
+    )
 
 
 def _check_outdir(text: str) -> Path:
     """Check --outdir before the work; it is created only when the figures are written."""
     if str(text).strip() == "":
-        raise InputError("--outdir: empty folder name (give a folder, e.g. --outdir figures)")
+        raise InputError("empty folder name (give a folder, e.g. --outdir figures)", key="--outdir")
     d = Path(text)
-    if d.exists() and not d.is_dir():
-        raise InputError(f"--outdir {text}: exists and is not a folder")
+    from ..fileio import check_name_length
+
+    for part in (d, *d.parents):
+        check_name_length(part, "--outdir")
+    try:
+        exists = d.exists()
+    except OSError as exc:
+        raise InputError(f"{exc.strerror or exc}", key="--outdir", location=str(text)) from None
+    if exists and not d.is_dir():
+        raise InputError("exists and is not a folder", key="--outdir", location=str(text))
     anc = d.absolute()
     while not anc.exists() and anc != anc.parent:
         anc = anc.parent
     if not anc.is_dir():
-        raise InputError(f"--outdir {text}: cannot create it: '{anc}' is not a folder")
+        raise InputError(
+            f"cannot create it: '{anc}' is not a folder", key="--outdir", location=str(text)
+        )
     return d
 
 
@@ -280,7 +263,9 @@ def _make_outdir(d: Path) -> None:
     try:
         d.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(f"--outdir {d}: cannot create it: {exc.strerror or exc}") from None
+        raise InputError(
+            f"cannot create it: {exc.strerror or exc}", key="--outdir", location=str(d)
+        ) from None
 
 
 def figure_paths(outdir: Path, name: str) -> dict[str, Path]:
@@ -289,24 +274,26 @@ def figure_paths(outdir: Path, name: str) -> dict[str, Path]:
 
 
 def _guard_figures(inputs: list, outdir: Path, names: list[str]) -> None:
-    outs = {
-        f"--outdir ({f.name})": f for name in names for f in figure_paths(outdir, name).values()
-    }
-    guard_outputs(inputs, outs)
+    """Check the figure files before the work (the folder may not exist yet: then none of
+    them can be an input or a special file)."""
+    if not outdir.is_dir():
+        return
+    with OutputFiles(inputs=inputs) as out:
+        for name in names:
+            for f in figure_paths(outdir, name).values():
+                out.claim(f, "--outdir")
 
 
 def _run(mech, path, info, wrench, methods, progress, label=""):
     from ..studies import run_path
 
-    with option_names():
-        return run_path(mech, path, wrench, methods, progress, info=info, label=label)
+    return run_path(mech, path, wrench, methods, progress, info=info, label=label)
 
 
 def _methods(text: str) -> tuple[str, ...]:
     from ..studies import check_methods
 
-    with option_names():
-        return check_methods(text)
+    return check_methods(text)
 
 
 def _raise_if_infeasible(st) -> None:
@@ -419,7 +406,7 @@ def render_figures(
         except SingularityError as exc:
             notes.append(f"{name}_fig4.png skipped: {exc}")
         else:
-            pose = ", ".join(f"{t} = {v:.4g}" for t, v in zip(st.task, st.poses[k]))
+            pose = fmt_values(st.task, st.poses[k], digits=4)
             fig = plots.figure_c_profile(
                 prof,
                 actuated=st.actuated,
@@ -451,9 +438,37 @@ def render_figures(
     return figs, notes
 
 
-def _write_rendered(outdir: Path, figs: dict[str, tuple[str, bytes]]) -> dict[str, str]:
+def _write_rendered(
+    outdir: Path, figs: dict[str, tuple[str, bytes]], inputs: list | None = None
+) -> dict[str, str]:
+    """Every figure into ``outdir``, all or none (a folder created here is removed again
+    when the figures cannot be written)."""
+    written = _write_all_rendered(outdir, [figs], inputs or [])
+    return written[0]
+
+
+def _write_all_rendered(
+    outdir: Path, rendered: list[dict[str, tuple[str, bytes]]], inputs: list
+) -> list[dict[str, str]]:
+    created = not outdir.exists()
     _make_outdir(outdir)
-    return {kind: str(write_atomic(outdir / f, data)) for kind, (f, data) in figs.items()}
+    try:
+        with OutputFiles(inputs=inputs) as out:
+            for figs in rendered:
+                for _, (f, _) in figs.items():
+                    out.claim(outdir / f, "--outdir")
+            for figs in rendered:
+                for _, (f, data) in figs.items():
+                    out.stage(outdir / f, data)
+            out.commit()
+    except BaseException:
+        if created:
+            try:
+                outdir.rmdir()
+            except OSError:
+                pass
+        raise
+    return [{kind: str(outdir / f) for kind, (f, _) in figs.items()} for figs in rendered]
 
 
 def write_figures(
@@ -469,7 +484,8 @@ def write_figures(
 ) -> tuple[dict[str, str], list[str]]:
     """Write a study's figures (:data:`FIGURES`) into ``outdir``, and no other file.
 
-    Every figure is rendered in memory first; ``outdir`` is created (if missing) only then.
+    Every figure is rendered in memory first; ``outdir`` is created (if missing) only then,
+    and the figures are written all together or not at all.
 
     Args:
         st: the :class:`pkmtorque.studies.PathStudy`.
@@ -487,73 +503,98 @@ def write_figures(
 
 
 # ---------------------------------------------------------------------------------- commands
-def cmd_trajectory(args) -> int:
-    from ..progress import make_progress
-
-    methods = _methods(args.methods)
-    mech = load_mechanism(args)
-    outs = {"--out-csv": args.out_csv, "--plot": args.plot, "--html": args.html}
-    guard_outputs(mechanism_inputs(mech) + [args.csv], outs)
-    for what, path in outs.items():
-        _check_output(path, what)
+def _claim_trajectory_outputs(out: OutputFiles, args) -> None:
+    """Every output of ``trajectory``, checked before the work."""
+    if args.json and STDOUT in (args.out_csv, args.plot, args.html):
+        raise InputError(
+            "standard output carries the JSON (--json): give a file name", key=_stdout_option(args)
+        )
+    for option, path in (("--out-csv", args.out_csv), ("--plot", args.plot), ("--html", args.html)):
+        if path == STDOUT and option != "--out-csv":
+            raise InputError(f"'{STDOUT}' (standard output) is for --out-csv only", key=option)
+        out.claim(path, option)
     if args.plot:
         from ..plots import figure_format
 
         figure_format(args.plot, "--plot")
-    if args.html:
-        try:
-            from ..viz import export_trajectory_html
-        except ImportError as exc:
-            raise MissingDependency(
-                f"--html needs the 3D viewer (pkmtorque.viz with meshcat: "
-                f"pip install meshcat): {exc}"
-            ) from None
-    w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
-    with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
-    outputs: dict[str, str] = {}
-    if not _infeasible(st):
-        # everything rendered in memory first; then the files, each whole or not at all
-        csv_text = profiles_csv(st) if args.out_csv else None
-        plot_bytes = None
-        if args.plot:
-            from .. import plots
 
-            fig = plots.figure_profiles(
-                st, methods=list(st.defined), title=f"{st.name}: actuator efforts along the path"
-            )
-            plot_bytes = plots.render_figure(fig, plots.figure_format(args.plot, "--plot"))
+
+def _stdout_option(args) -> str:
+    for option, path in (("--out-csv", args.out_csv), ("--plot", args.plot), ("--html", args.html)):
+        if path == STDOUT:
+            return option
+    return "--out-csv"
+
+
+def cmd_trajectory(args) -> int:
+    methods = _methods(args.methods)
+    mech = load_mechanism(args)
+    bar = args.progress_bar
+    with OutputFiles(inputs=mechanism_inputs(mech) + [args.csv]) as out:
+        _claim_trajectory_outputs(out, args)
         if args.html:
-            best = st.best()
-            outputs["html"] = str(export_trajectory_html(mech, st.q, st.tau[best], w, args.html))
-        if csv_text is not None:
-            outputs["csv"] = str(write_atomic(args.out_csv, csv_text))
-        if plot_bytes is not None:
-            outputs["plot"] = str(write_atomic(args.plot, plot_bytes))
-    out = st.to_dict()
-    out["outputs"] = outputs
+            try:
+                from ..viz import export_trajectory_html
+            except ImportError as exc:
+                raise MissingDependency(
+                    f"--html needs the 3D viewer (pkmtorque.viz with meshcat: "
+                    f"pip install meshcat): {exc}"
+                ) from None
+        w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
+        path, info = _build_path(mech, args)
+        st = _run(mech, path, info, w, methods, bar)
+        outputs: dict[str, str] = {}
+        if not _infeasible(st):
+            # everything staged in temporary files first; then every rename, or none
+            if args.out_csv:
+                out.stage(args.out_csv, profiles_csv(st))
+            if args.plot:
+                from .. import plots
+
+                bar("figure", 0, 1)
+                fig = plots.figure_profiles(
+                    st,
+                    methods=list(st.defined),
+                    title=f"{st.name}: actuator efforts along the path",
+                )
+                out.stage(args.plot, plots.render_figure(fig, plots.figure_format(args.plot)))
+                bar("figure", 1, 1)
+            if args.html:
+                best = st.best()
+                bar("3D page", 0, 1)
+                export_trajectory_html(mech, st.q, st.tau[best], w, out.staging_path(args.html))
+                bar("3D page", 1, 1)
+            bar.stop()
+            written = out.commit()
+            names = {"--out-csv": "csv", "--plot": "plot", "--html": "html"}
+            outputs = {names[k]: v for k, v in written.items()}
+    report = st.to_dict()
+    report["outputs"] = outputs
     if args.json:
-        emit_json(out)
+        emit_json(report)
     else:
-        print(f"{st.name}: {path.describe()}")
-        print(f"wrench {_fmt_wrench(st)}")
-        print(_method_table(st, 1.0, st.unit))
+        stream = report_stream(out)
+        print(f"{st.name}: {path.describe()}", file=stream)
+        note = _held_note(info, args)
+        if note:
+            print(note, file=stream)
+        print(f"wrench {_fmt_wrench(st)}", file=stream)
+        print(_method_table(st, 1.0, st.unit), file=stream)
         for kind, f in outputs.items():
-            print(f"wrote {kind}: {f}")
+            if f != STDOUT:
+                print(f"wrote {kind}: {f}", file=stream)
     sys.stdout.flush()
     _raise_if_infeasible(st)
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from ..progress import make_progress
     from ..spec.bundled import bundled_dir
     from ..studies import CASES, reproduce
 
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     if not cases:
-        raise InputError(f"--cases: give at least one of {', '.join(CASES)}")
+        raise InputError(f"give at least one of {', '.join(CASES)}", key="--cases")
     for c in cases:
         if c not in CASES:
             from ..errors import NameNotFound
@@ -562,23 +603,24 @@ def cmd_reproduce(args) -> int:
     seen = set()
     for c in cases:
         if c in seen:
-            raise InputError(f"--cases: '{c}' is given twice")
+            raise InputError(f"'{c}' is given twice", key="--cases")
         seen.add(c)
     outdir = _check_outdir(args.outdir)
     inputs = [bundled_dir() / f"{c}.{ext}" for c in cases for ext in ("yaml", "urdf")]
     _guard_figures(inputs, outdir, cases)
     t0 = time.perf_counter()
-    with make_progress(args.json) as bar:
-        results = reproduce(cases, bar)
-        rendered, notes = [], []
-        for r in results:
-            figs, nts = render_figures(
-                r.study, r.key, r.name, r.scale, r.unit, r.paper, r.rates, r.paper_rates
-            )
-            rendered.append(figs)
-            notes += nts
-            bar("figures", len(rendered), len(results))
-    figures = [_write_rendered(outdir, figs) for figs in rendered]
+    bar = args.progress_bar
+    results = reproduce(cases, bar)
+    rendered, notes = [], []
+    for r in results:
+        figs, nts = render_figures(
+            r.study, r.key, r.name, r.scale, r.unit, r.paper, r.rates, r.paper_rates
+        )
+        rendered.append(figs)
+        notes += nts
+        bar("figures", len(rendered), len(results))
+    bar.stop()
+    figures = _write_all_rendered(outdir, rendered, inputs)
     seconds = time.perf_counter() - t0
     if args.json:
         out = results.to_json()
@@ -610,17 +652,16 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from ..progress import make_progress
-
     methods = _methods(args.methods)
     mech = load_mechanism(args)
     outdir = _check_outdir(args.outdir)
     name = Path(str(args.mech)).stem
-    _guard_figures(mechanism_inputs(mech) + [args.csv], outdir, [name])
+    inputs = mechanism_inputs(mech) + [args.csv]
+    _guard_figures(inputs, outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     path, info = _build_path(mech, args)
-    with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
+    bar = args.progress_bar
+    st = _run(mech, path, info, w, methods, bar)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
     scale, unit = 1.0, st.unit
     ref = st.best()
@@ -628,8 +669,11 @@ def cmd_report(args) -> int:
     written: dict[str, str] = {}
     notes: list[str] = []
     if not _infeasible(st):
+        bar("figures", 0, 1)
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
-        written = _write_rendered(outdir, figs)
+        bar("figures", 1, 1)
+        bar.stop()
+        written = _write_all_rendered(outdir, [figs], inputs)[0]
     out = st.to_dict()
     out.update(
         rates=rates,
@@ -642,6 +686,9 @@ def cmd_report(args) -> int:
         emit_json(out)
     else:
         print(f"{st.name}: {path.describe()}")
+        note = _held_note(info, args)
+        if note:
+            print(note)
         print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
         if written:

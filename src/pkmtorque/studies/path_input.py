@@ -8,14 +8,15 @@ raw values (also those of a mechanism file's ``study:`` mapping, :mod:`.spec`).
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from .. import paths as _paths
-from ..errors import InputError
+from ..errors import InputError, PkmError
 
 __all__ = ["CIRCLE_SAMPLES", "WAYPOINT_SAMPLES", "make_path", "number_list", "waypoint_array"]
 
@@ -73,17 +74,20 @@ def make_path(
         if c.shape != (3,):
             raise InputError(f"expected [cx, cy, r] (3 numbers), got {c.size}", key="circle")
         n = CIRCLE_SAMPLES if samples is None else samples
-        path = _paths.circle(c[:2], float(c[2]), n, task, hold=held, start=start)
+        with _keys_of("circle", {"center": "circle.center", "radius": "circle.radius"}):
+            path = _paths.circle(c[:2], float(c[2]), n, task, hold=held, start=start)
         info.update(center=[float(c[0]), float(c[1])], radius=float(c[2]), start=float(start))
     elif waypoints is not None:
         pts = waypoint_array(waypoints, task, held)
         n = WAYPOINT_SAMPLES if samples is None else samples
-        path = _paths.waypoints(pts, n, task)
+        with _keys_of("waypoints", {"points": "waypoints"}):
+            path = _paths.waypoints(pts, n, task)
         info.update(waypoints=pts.tolist())
     else:
         if samples is not None:
             raise InputError(
-                "a CSV path has one sample per row; do not give samples", key="samples"
+                "a CSV path has one sample per row: give no sample count with a CSV file",
+                key="samples",
             )
         path = _paths.read_csv(csv, task)
         info.update(file=str(csv))
@@ -93,6 +97,18 @@ def make_path(
         description=path.describe(),
     )
     return path, info
+
+
+@contextlib.contextmanager
+def _keys_of(what: str, keys: Mapping[str, str]) -> Iterator[None]:
+    """Errors of a :mod:`pkmtorque.paths` generator restated with :func:`make_path`'s own
+    parameter names (``radius`` -> ``circle.radius``), from their ``key`` field alone."""
+    try:
+        yield
+    except PkmError as exc:
+        if exc.key in keys:
+            raise exc.restated(key=keys[exc.key]) from None
+        raise
 
 
 def _check_hold(task, overrides: dict[str, float], circle, waypoints, csv) -> None:
@@ -119,9 +135,9 @@ def _check_hold(task, overrides: dict[str, float], circle, waypoints, csv) -> No
             hint = (
                 f"hold only {', '.join(free)}"
                 if free
-                else "the path sets every coordinate: leave --hold out"
+                else "the path sets every coordinate: hold none"
             )
-            raise InputError(f"--hold {name}: {why}; {hint}")
+            raise InputError(f"{why}; {hint}", key=f"hold.{name}")
 
 
 def number_list(value: Any, what: str) -> list[float]:
