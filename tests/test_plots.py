@@ -151,3 +151,56 @@ def test_unknown_figure_format_is_refused(study3, tmp_path, name):
     with pytest.raises(InputError, match=r"unknown figure format.*\.png, \.pdf, \.svg"):
         plots.plot_peaks(study3.max_abs, tmp_path / name)
     assert list(tmp_path.iterdir()) == []
+
+
+def _named_texts_inside(fig) -> list[str]:
+    """The titles, axis labels and legend entries that reach outside the figure."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    box = fig.bbox
+    texts = list(fig.texts)
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
+    for legend in fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend()]:
+        texts += list(legend.get_texts())
+    out = []
+    for t in texts:
+        if not t.get_visible() or not t.get_text().strip():
+            continue
+        e = t.get_window_extent(renderer)
+        if e.x0 < box.x0 - 0.5 or e.x1 > box.x1 + 0.5 or e.y0 < box.y0 - 0.5 or e.y1 > box.y1 + 0.5:
+            out.append(t.get_text())
+    return out
+
+
+def test_long_names_are_never_clipped(study3):
+    """A long mechanism name and long actuator names: every title, label and legend entry
+    stays inside the figure, whole (wrapped, not cut)."""
+    import dataclasses
+
+    long = tuple(f"left_arm_actuator_with_a_long_name_{k}" for k in range(3))
+    st = dataclasses.replace(study3, actuated=long)
+    title = "planar 4-RPR with a long descriptive name, as users write them: peak occurs here"
+    k = st.peak_sample["minmax"]
+    prof = studies.c_profile(st.j[k], st.wrench_at(k))
+    figures = [
+        plots.figure_c_profile(prof, actuated=long, title=title + " " + title),
+        plots.figure_profiles(st, title=title + " " + title),
+        plots.figure_peaks(st.max_abs, title=title),
+    ]
+    overflowing = []
+    for fig in figures:
+        overflowing += _named_texts_inside(fig)  # as built, before the fitting
+        plots.render_figure(fig)
+        assert _named_texts_inside(fig) == []
+        titles = list(fig.texts) + [ax.title for ax in fig.axes]
+        words = " ".join(t.get_text() for t in titles).split()
+        for w in ("planar", "4-RPR", "descriptive", "occurs"):
+            assert w in words  # wrapped whole words, nothing cut away
+    assert any(
+        "left_arm_actuator_with_a_long_name_2" in t.get_text()
+        for t in figures[0].legends[0].get_texts()
+    )

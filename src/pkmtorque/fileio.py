@@ -152,6 +152,8 @@ def _check_target(path: Path, key: str | None) -> os.stat_result | None:
             )
     if not folder.is_dir():
         raise InputError(f"folder '{folder}' does not exist", key=key, location=loc)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"folder '{folder}' is not writable", key=key, location=loc)
     return st
 
 

@@ -107,7 +107,9 @@ def _samples(samples: Any, minimum: int) -> int:
 
 
 def _fmt(v: float) -> str:
-    return f"{v:.6g}"
+    """6 significant digits, floating-point dust (|v| < 1e-12 m or rad) shown as 0."""
+    v = float(v)
+    return f"{0.0 if abs(v) < 1e-12 else v:.6g}"
 
 
 @dataclass
@@ -464,7 +466,8 @@ def _unit_factor(name: str, unit: str | None, where: str, k: int) -> float:
     units = CSV_UNITS[kind]
     if unit not in units:
         raise InputError(
-            f"column {k + 1} ('{name}'): unknown unit '{unit}' for a {kind} "
+            f"column {k + 1} ('{name}'): unknown unit '{unit}' for "
+            f"{'an' if kind == 'angle' else 'a'} {kind} "
             f"(valid: {', '.join(units)})",
             location=where,
             value=unit,

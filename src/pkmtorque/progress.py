@@ -20,6 +20,7 @@ report, so that the bar never mixes with the output).
 
 from __future__ import annotations
 
+import io
 import sys
 import threading
 import time
@@ -37,6 +38,16 @@ def _is_tty(stream: IO[Any]) -> bool:
         return bool(stream.isatty())
     except (AttributeError, ValueError):
         return False
+
+
+def _columns(stream: IO[Any]) -> int | None:
+    """The terminal's width (0 for a terminal that reports none), or None if unknown."""
+    import os
+
+    try:
+        return os.get_terminal_size(stream.fileno()).columns
+    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+        return None
 
 
 class ProgressBar:
@@ -91,16 +102,17 @@ class ProgressBar:
     def _new_bar(self, label: str, total: int | None) -> Any:
         from tqdm import tqdm
 
-        kw: dict[str, Any] = {}
+        kw: dict[str, Any] = {"dynamic_ncols": True}
         if total is None:
-            kw["bar_format"] = "{desc}: {elapsed}"
+            kw["bar_format"] = "{desc}"
+        if _columns(self.stream) == 0:  # a terminal that reports no size: a fixed one
+            kw = {**kw, "dynamic_ncols": False, "ncols": 80, "nrows": 24}
         return tqdm(
             total=total,
             desc=label,
             unit=self.unit,
             file=self.stream,
             leave=False,
-            dynamic_ncols=True,
             delay=max(0.0, self.delay - self._elapsed()),
             mininterval=0.1,
             **kw,
@@ -132,6 +144,10 @@ class ProgressBar:
                     self._bar = self._new_bar(self.label, None)
                     self._stage = None
                 try:
+                    if self._bar.total is None:  # the run's own elapsed time
+                        self._bar.set_description_str(
+                            f"{self.label}: {self._elapsed():.0f} s", refresh=False
+                        )
                     self._bar.refresh()
                 except (OSError, ValueError):  # the terminal went away
                     return

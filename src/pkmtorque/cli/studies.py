@@ -20,13 +20,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..errors import InfeasibleError, InputError, MissingDependency, SingularityError
+from ..errors import InfeasibleError, InputError, MissingDependency, PkmError, SingularityError
 from ..fileio import OutputFiles
 from .common import (
     MAX_SAMPLES,
     add_mechanism_args,
     count,
     emit_json,
+    fmt_number,
     fmt_values,
     format_table,
     load_mechanism,
@@ -228,9 +229,11 @@ def _held_note(path_info: dict, args) -> str:
     held = {t: v for t, v in (path_info.get("hold") or {}).items() if t not in given}
     if not held:
         return ""
+    names = ", ".join(held)
     return (
-        f"holding {fmt_values(list(held), list(held.values()))} at the seed configuration's "
-        "values (set them with --hold NAME=VALUE)"
+        f"{names} held at the seed configuration's "
+        f"value{'s' if len(held) > 1 else ''} ({fmt_values(list(held), list(held.values()))}); "
+        "choose with --hold NAME=VALUE"
     )
 
 
@@ -287,7 +290,48 @@ def _guard_figures(inputs: list, outdir: Path, names: list[str]) -> None:
 def _run(mech, path, info, wrench, methods, progress, label=""):
     from ..studies import run_path
 
+    _check_memory(mech, len(path), len(methods))
     return run_path(mech, path, wrench, methods, progress, info=info, label=label)
+
+
+def _available_memory() -> float | None:
+    """Bytes this process may still allocate: the smaller of the system's available memory
+    and the headroom under its address-space limit (None where unknown)."""
+    limits = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    limits.append(float(line.split()[1]) * 1024)
+    except OSError:
+        pass
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm", encoding="ascii") as fh:
+                used = float(fh.read().split()[0]) * resource.getpagesize()
+            limits.append(max(0.0, soft - used))
+    except (ImportError, OSError, ValueError):
+        pass
+    return min(limits) if limits else None
+
+
+def _check_memory(mech, samples: int, methods: int) -> None:
+    """Refuse at once a path whose arrays alone cannot fit in memory (rather than failing
+    minutes later): a lower estimate of what the path kinematics and the distributions keep
+    per sample, against what the process may still allocate."""
+    m, n = len(mech.task), mech.n_actuated
+    per_sample = 16 * (mech.nq + m + m * n + 2 + n * methods + mech.nv * mech.nv)
+    need = float(per_sample) * samples
+    have = _available_memory()
+    if have is not None and need > have:
+        raise PkmError(
+            f"{samples} samples need at least {need / 2**30:.2f} GiB of memory, and "
+            f"{have / 2**30:.2f} GiB are available: give fewer samples",
+            key="samples",
+        )
 
 
 def _methods(text: str) -> tuple[str, ...]:
@@ -329,7 +373,9 @@ def profiles_csv(st) -> str:
 def _fmt_wrench(st) -> str:
     units = {"f": "N", "m": "N·m"}
     w = st.wrench if st.wrench.ndim == 1 else st.wrench[0]
-    return ", ".join(f"{c} = {v:g} {units[c[0]]}" for c, v in zip(st.wrench_components, w))
+    return ", ".join(
+        f"{c} = {fmt_number(v)} {units[c[0]]}" for c, v in zip(st.wrench_components, w)
+    )
 
 
 def _label(method: str) -> str:

@@ -1,0 +1,144 @@
+"""Progress bars (pkmtorque.progress): after a second, on a terminal, --progress/--no-progress;
+the command line run under a real pseudo-terminal."""
+
+from __future__ import annotations
+
+import fcntl
+import io
+import os
+import pty
+import select
+import struct
+import subprocess
+import sys
+import termios
+import time
+
+import pytest
+
+from pkmtorque.progress import ProgressBar, make_progress
+
+
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_silent_before_the_delay():
+    s = FakeTTY()
+    with ProgressBar(stream=s, delay=30.0) as bar:
+        for k in range(1, 51):
+            bar("work", k, 50)
+    assert bar.enabled and bar.calls == 50 and s.getvalue() == ""
+
+
+def test_stages_drawn_after_the_delay():
+    s = FakeTTY()
+    with ProgressBar(stream=s, delay=0.0, ticker=False) as bar:
+        for k in range(1, 4):
+            bar("path IK", k, 3)
+    assert "path IK" in s.getvalue() and "%|" in s.getvalue()
+
+
+def test_the_ticker_shows_a_run_that_reports_no_stage():
+    s = FakeTTY()
+    with ProgressBar(stream=s, delay=0.2, label="pkmtorque info") as bar:
+        time.sleep(1.6)  # a long load: no update at all
+        assert "pkmtorque info: 1 s" in s.getvalue()
+    assert bar.calls == 0
+
+
+def test_stop_ends_drawing_for_good():
+    s = FakeTTY()
+    bar = ProgressBar(stream=s, delay=0.0)
+    bar("a", 1, 4)
+    bar.stop()
+    drawn = s.getvalue()
+    bar("a", 2, 4)
+    time.sleep(0.6)
+    assert s.getvalue() == drawn
+
+
+def test_enabled_decides_over_the_terminal_and_json():
+    assert not ProgressBar(stream=io.StringIO()).enabled  # not a terminal
+    assert ProgressBar(stream=FakeTTY(), ticker=False).enabled
+    assert not make_progress(True, stream=FakeTTY()).enabled  # JSON: off by default
+    assert make_progress(True, stream=io.StringIO(), enabled=True).enabled  # --progress
+    assert not make_progress(False, stream=FakeTTY(), enabled=False).enabled  # --no-progress
+
+
+# ---------------------------------------------------------------------- under a real pty
+LONG = ["trajectory", "2rrr", "--circle", "0.075,0.25,0.03", "--wrench", "-1,-1,0"]
+LONG += ["--samples", "40000"]
+
+
+def _run_on_pty(argv: list[str], size=(24, 100)) -> tuple[int, str, str]:
+    """Run the command line with stderr on a pseudo-terminal; returns (code, stdout, pty)."""
+    master, slave = pty.openpty()
+    if size:
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", size[0], size[1], 0, 0))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pkmtorque", *argv],
+        stdout=subprocess.PIPE,
+        stderr=slave,
+        stdin=subprocess.DEVNULL,
+    )
+    os.close(slave)
+    seen = bytearray()
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([master], [], [], 0.2)
+        if ready:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:  # the child closed its end
+                break
+            if not chunk:
+                break
+            seen += chunk
+        elif proc.poll() is not None:
+            break
+    out = proc.stdout.read().decode()
+    proc.wait(timeout=60)
+    os.close(master)
+    return proc.returncode, out, seen.decode(errors="replace")
+
+
+@pytest.mark.slow
+def test_a_long_run_draws_a_bar_on_a_terminal():
+    t0 = time.monotonic()
+    code, out, tty = _run_on_pty(LONG)
+    elapsed = time.monotonic() - t0
+    assert code == 0 and "max |tau|" in out
+    assert elapsed > 1.5, "the run is meant to last more than the delay"
+    assert "path IK" in tty and "%|" in tty, tty[-500:]
+    assert "\x1b" not in out and "%|" not in out  # the report is clean
+
+
+@pytest.mark.slow
+def test_a_terminal_without_a_size_still_gets_a_bar():
+    code, out, tty = _run_on_pty(LONG, size=None)  # a bare pty reports 0 x 0
+    assert code == 0 and "path IK" in tty and "%|" in tty
+
+
+@pytest.mark.slow
+def test_no_progress_draws_nothing_on_a_terminal():
+    code, out, tty = _run_on_pty([*LONG, "--no-progress"])
+    assert code == 0 and "max |tau|" in out and tty == ""
+
+
+def test_progress_draws_without_a_terminal():
+    res = subprocess.run(
+        [sys.executable, "-m", "pkmtorque", *LONG[:-1], "30000", "--progress"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0 and "%|" in res.stderr  # a stage's bar (path IK, distribution)
+    res = subprocess.run(
+        [sys.executable, "-m", "pkmtorque", *LONG[:-1], "30000"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0 and res.stderr == ""  # a pipe: no bar by default
