@@ -173,3 +173,18 @@ def test_a_signal_during_the_write_leaves_no_file(tmp_path, sig, code):
     assert "Traceback" not in res.stderr
     assert os.listdir(out) == []  # neither the outputs nor a temporary file
     assert signal.getsignal(signal.SIGTERM) is not None  # (this process is untouched)
+
+
+def test_a_fifo_as_an_input_never_blocks(tmp_path):
+    """A FIFO nobody writes to: the path CSV reads as empty, a mechanism file is refused;
+    both at once, not after waiting for a writer."""
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for argv in (
+        ["trajectory", "2rrr", "--csv", str(fifo), "--wrench", "-1,-1,0"],
+        ["info", str(fifo)],
+    ):
+        res = subprocess.run(
+            [sys.executable, "-m", "pkmtorque", *argv], capture_output=True, text=True, timeout=60
+        )
+        assert res.returncode == 2 and one_line_error(res.stderr), res.stderr

@@ -493,7 +493,10 @@ def _read_text(fpath: pathlib.Path) -> str:
             "is a device or special file, not a CSV file of poses", location=str(fpath)
         )
     try:
-        with open(fpath, "rb") as fh:
+        # a FIFO without a writer must not block for ever: open without waiting, then read
+        fd = os.open(fpath, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as fh:
             data = fh.read(MAX_CSV_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror or exc}", location=str(fpath)) from None

@@ -152,8 +152,8 @@ def _sigterm_raises() -> Iterator[None]:
 
 
 class _StdoutGuard:
-    """sys.stdout while a progress bar may be drawn: the first write clears the bar for
-    good, so that the report never mixes with it."""
+    """sys.stdout (or stderr) while a progress bar may be drawn: the first write clears the
+    bar for good, so that the report (or a warning) never mixes with it."""
 
     def __init__(self, stream, bar):
         self._stream = stream
@@ -181,14 +181,15 @@ def _run(args: argparse.Namespace) -> int:
         label=f"pkmtorque {args.command}",
     )
     args.progress_bar = bar
-    stdout = sys.stdout
-    if bar.enabled:
+    stdout, stderr = sys.stdout, sys.stderr
+    if bar.enabled:  # the bar keeps the real stream; the command's own writes clear it
         sys.stdout = _StdoutGuard(stdout, bar)
+        sys.stderr = _StdoutGuard(stderr, bar)
     try:
         return int(args.func(args) or 0)
     finally:
         bar.stop()
-        sys.stdout = stdout
+        sys.stdout, sys.stderr = stdout, stderr
 
 
 def _say(message: str) -> None:

@@ -37,6 +37,7 @@ __all__ = [
     "fmt_values",
     "output_files",
     "report_stream",
+    "check_memory",
 ]
 
 #: the library's error keys (the Python API's parameter names, :class:`PkmError.key`) -> the
@@ -104,12 +105,14 @@ def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
 
 
 def check_input(text: str, key: str) -> None:
-    """An input file name the file system can hold (a clean error instead of ``OSError``)."""
+    """An input the loaders can read: a name the file system can hold (a clean error instead
+    of ``OSError``), a regular file or folder (a FIFO would block, a device never ends)."""
     import errno
     import os
+    import stat
 
     try:
-        os.stat(text)
+        st = os.stat(text)
     except FileNotFoundError:
         return  # the loaders say so, with the alternatives (bundled names)
     except OSError as exc:
@@ -123,6 +126,10 @@ def check_input(text: str, key: str) -> None:
         ) from None
     except ValueError:
         raise InputError("a file name with a NUL character", key=key) from None
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode)):
+        raise InputError(
+            "is a device, FIFO or socket, not a mechanism file", key=key, location=str(text)
+        )
 
 
 def count(minimum: int = 1, maximum: int = MAX_SAMPLES, what: str = "an integer"):
@@ -358,3 +365,44 @@ def output_files(inputs: list[Any]) -> OutputFiles:
 def report_stream(out: OutputFiles | None):
     """Where a command prints its report: stdout, or stderr when an output claimed ``-``."""
     return sys.stderr if out is not None and out.to_stdout else sys.stdout
+
+
+# ---------------------------------------------------------------------------------- memory
+def _available_memory() -> float | None:
+    """Bytes this process may still allocate: the smaller of the system's available memory
+    and the headroom under its address-space limit (None where unknown)."""
+    limits = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    limits.append(float(line.split()[1]) * 1024)
+    except OSError:
+        pass
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm", encoding="ascii") as fh:
+                used = float(fh.read().split()[0]) * resource.getpagesize()
+            limits.append(max(0.0, soft - used))
+    except (ImportError, OSError, ValueError):
+        pass
+    return min(limits) if limits else None
+
+
+def check_memory(mech, samples: int, methods: int) -> None:
+    """Refuse at once a path whose arrays alone cannot fit in memory (rather than failing
+    minutes later): a lower estimate of what the path kinematics and the distributions keep
+    per sample, against what the process may still allocate."""
+    m, n = len(mech.task), mech.n_actuated
+    per_sample = 16 * (mech.nq + m + m * n + 2 + n * methods + mech.nv * mech.nv)
+    need = float(per_sample) * samples
+    have = _available_memory()
+    if have is not None and need > have:
+        raise PkmError(
+            f"{samples} samples need at least {need / 2**30:.2f} GiB of memory, and "
+            f"{have / 2**30:.2f} GiB are available: give fewer samples",
+            key="samples",
+        )

@@ -21,7 +21,7 @@ from .common import (
     parse_vector,
 )
 
-__all__ = ["register"]
+__all__ = ["register", "parse_limits", "parse_weights", "square_error"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -351,7 +351,7 @@ def parse_weights(text: str, names) -> np.ndarray:
     return w
 
 
-def _square_error(exc: SingularityError, method: str) -> SingularityError:
+def square_error(exc: SingularityError, method: str) -> SingularityError:
     """A square sub-matrix method met a singular one: say so in the CLI's terms."""
     return SingularityError(
         f"{method} solves a square sub-matrix of j, singular at this pose (sigma_min "
@@ -393,7 +393,7 @@ def cmd_distribute(args) -> int:
         d = run(args.method)
     except SingularityError as exc:
         if exc.kind == "square":
-            raise _square_error(exc, args.method) from None
+            raise square_error(exc, args.method) from None
         raise
     if not np.all(np.isfinite(d.tau)):
         raise InputError(

@@ -150,7 +150,15 @@ def _show(args, mech, out: OutputFiles) -> int:
     q = mech.q0 if pose is None else mech.ik(pose)
     tau = None
     if w is not None:
-        tau, dist = _torques(mech, q, w, args.method)
+        from ..errors import SingularityError
+        from .core import square_error
+
+        try:
+            tau, dist = _torques(mech, q, w, args.method)
+        except SingularityError as exc:
+            if exc.kind == "square":
+                raise square_error(exc, args.method) from None
+            raise
         print(
             f"{getattr(dist, 'method', args.method)}: "
             + ", ".join(f"{a} = {fmt_number(t)}" for a, t in zip(mech.actuated, tau, strict=True))

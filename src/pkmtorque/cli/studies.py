@@ -20,11 +20,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..errors import InfeasibleError, InputError, MissingDependency, PkmError, SingularityError
+from ..errors import InfeasibleError, InputError, MissingDependency
 from ..fileio import OutputFiles
 from .common import (
     MAX_SAMPLES,
     add_mechanism_args,
+    check_memory,
     count,
     emit_json,
     fmt_number,
@@ -36,20 +37,21 @@ from .common import (
     parse_vector,
     report_stream,
 )
+from .figures import (
+    DEFAULT_OUTDIR,
+    FIGURES,
+    check_outdir,
+    figure_paths,
+    guard_figures,
+    render_figures,
+    write_all_rendered,
+    write_figures,
+)
 
 __all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
 
 #: what ``-`` as an output file means
 STDOUT = "-"
-
-#: the figures ``reproduce`` and ``report`` write, per case: name pattern -> what it is
-FIGURES = {
-    "fig4": "{name}_fig4.png: Fig. 4 style, tau_i(c) lines and the optimal vertex at the "
-    "sample where the min-max peak occurs (r = 1 only)",
-    "fig5": "{name}_fig5.png: Fig. 5 style, every actuator's effort along the path",
-    "peaks": "{name}_peaks.png: peak effort per method (beside the paper's, for reproduce)",
-}
-DEFAULT_OUTDIR = "pkmtorque-figures"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -237,101 +239,11 @@ def _held_note(path_info: dict, args) -> str:
     )
 
 
-def _check_outdir(text: str) -> Path:
-    """Check --outdir before the work; it is created only when the figures are written."""
-    if str(text).strip() == "":
-        raise InputError("empty folder name (give a folder, e.g. --outdir figures)", key="--outdir")
-    d = Path(text)
-    from ..fileio import check_name_length
-
-    for part in (d, *d.parents):
-        check_name_length(part, "--outdir")
-    try:
-        exists = d.exists()
-    except OSError as exc:
-        raise InputError(f"{exc.strerror or exc}", key="--outdir", location=str(text)) from None
-    if exists and not d.is_dir():
-        raise InputError("exists and is not a folder", key="--outdir", location=str(text))
-    anc = d.absolute()
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir():
-        raise InputError(
-            f"cannot create it: '{anc}' is not a folder", key="--outdir", location=str(text)
-        )
-    return d
-
-
-def _make_outdir(d: Path) -> None:
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(
-            f"cannot create it: {exc.strerror or exc}", key="--outdir", location=str(d)
-        ) from None
-
-
-def figure_paths(outdir: Path, name: str) -> dict[str, Path]:
-    """Figure kind -> the file :func:`write_figures` may write for this name."""
-    return {kind: outdir / f"{name}_{kind}.png" for kind in FIGURES}
-
-
-def _guard_figures(inputs: list, outdir: Path, names: list[str]) -> None:
-    """Check the figure files before the work (the folder may not exist yet: then none of
-    them can be an input or a special file)."""
-    if not outdir.is_dir():
-        return
-    with OutputFiles(inputs=inputs) as out:
-        for name in names:
-            for f in figure_paths(outdir, name).values():
-                out.claim(f, "--outdir")
-
-
 def _run(mech, path, info, wrench, methods, progress, label=""):
     from ..studies import run_path
 
-    _check_memory(mech, len(path), len(methods))
+    check_memory(mech, len(path), len(methods))
     return run_path(mech, path, wrench, methods, progress, info=info, label=label)
-
-
-def _available_memory() -> float | None:
-    """Bytes this process may still allocate: the smaller of the system's available memory
-    and the headroom under its address-space limit (None where unknown)."""
-    limits = []
-    try:
-        with open("/proc/meminfo", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    limits.append(float(line.split()[1]) * 1024)
-    except OSError:
-        pass
-    try:
-        import resource
-
-        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-        if soft != resource.RLIM_INFINITY:
-            with open("/proc/self/statm", encoding="ascii") as fh:
-                used = float(fh.read().split()[0]) * resource.getpagesize()
-            limits.append(max(0.0, soft - used))
-    except (ImportError, OSError, ValueError):
-        pass
-    return min(limits) if limits else None
-
-
-def _check_memory(mech, samples: int, methods: int) -> None:
-    """Refuse at once a path whose arrays alone cannot fit in memory (rather than failing
-    minutes later): a lower estimate of what the path kinematics and the distributions keep
-    per sample, against what the process may still allocate."""
-    m, n = len(mech.task), mech.n_actuated
-    per_sample = 16 * (mech.nq + m + m * n + 2 + n * methods + mech.nv * mech.nv)
-    need = float(per_sample) * samples
-    have = _available_memory()
-    if have is not None and need > have:
-        raise PkmError(
-            f"{samples} samples need at least {need / 2**30:.2f} GiB of memory, and "
-            f"{have / 2**30:.2f} GiB are available: give fewer samples",
-            key="samples",
-        )
 
 
 def _methods(text: str) -> tuple[str, ...]:
@@ -422,130 +334,6 @@ def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rat
         flags = ", ".join(f"{m} {'within' if ok else 'OUTSIDE'}" for m, ok in st.feasible.items())
         text += f"\nlimits: {flags}"
     return text
-
-
-def render_figures(
-    st,
-    name: str,
-    title: str,
-    scale: float,
-    unit: str,
-    paper=None,
-    rates=None,
-    paper_rates=None,
-) -> tuple[dict[str, tuple[str, bytes]], list[str]]:
-    """Render a study's figures (:data:`FIGURES`) in memory, PNG.
-
-    Returns:
-        Figure kind -> (file name, PNG bytes), and notes on the figures skipped.
-    """
-    from .. import plots
-    from ..studies import c_profile
-
-    figs: dict[str, tuple[str, bytes]] = {}
-    notes: list[str] = []
-    best = st.best()
-    k = st.peak_sample[best]
-    if st.redundancy == 1:
-        try:
-            prof = c_profile(st.j[k], st.wrench_at(k))
-        except SingularityError as exc:
-            notes.append(f"{name}_fig4.png skipped: {exc}")
-        else:
-            pose = fmt_values(st.task, st.poses[k], digits=4)
-            fig = plots.figure_c_profile(
-                prof,
-                actuated=st.actuated,
-                scale=scale,
-                unit=unit,
-                title=f"{title}: null-space coefficient at sample {k} "
-                f"({pose}), where the {best} peak occurs",
-            )
-            figs["fig4"] = (f"{name}_fig4.png", plots.render_figure(fig))
-    else:
-        notes.append(
-            f"{name}_fig4.png skipped: redundancy r = {st.redundancy}; only r = 1 has "
-            "a scalar null-space coefficient c"
-        )
-    fig = plots.figure_profiles(
-        st, scale=scale, unit=unit, title=f"{title}: actuator efforts along the path"
-    )
-    figs["fig5"] = (f"{name}_fig5.png", plots.render_figure(fig))
-    fig = plots.figure_peaks(
-        st.max_abs,
-        paper,
-        scale=scale,
-        unit=unit,
-        rates=rates,
-        paper_rates=paper_rates,
-        title=f"{title}: peak effort over the path",
-    )
-    figs["peaks"] = (f"{name}_peaks.png", plots.render_figure(fig))
-    return figs, notes
-
-
-def _write_rendered(
-    outdir: Path, figs: dict[str, tuple[str, bytes]], inputs: list | None = None
-) -> dict[str, str]:
-    """Every figure into ``outdir``, all or none (a folder created here is removed again
-    when the figures cannot be written)."""
-    written = _write_all_rendered(outdir, [figs], inputs or [])
-    return written[0]
-
-
-def _write_all_rendered(
-    outdir: Path, rendered: list[dict[str, tuple[str, bytes]]], inputs: list
-) -> list[dict[str, str]]:
-    created = not outdir.exists()
-    _make_outdir(outdir)
-    try:
-        with OutputFiles(inputs=inputs) as out:
-            for figs in rendered:
-                for _, (f, _) in figs.items():
-                    out.claim(outdir / f, "--outdir")
-            for figs in rendered:
-                for _, (f, data) in figs.items():
-                    out.stage(outdir / f, data)
-            out.commit()
-    except BaseException:
-        if created:
-            try:
-                outdir.rmdir()
-            except OSError:
-                pass
-        raise
-    return [{kind: str(outdir / f) for kind, (f, _) in figs.items()} for figs in rendered]
-
-
-def write_figures(
-    st,
-    outdir: Path,
-    name: str,
-    title: str,
-    scale: float,
-    unit: str,
-    paper=None,
-    rates=None,
-    paper_rates=None,
-) -> tuple[dict[str, str], list[str]]:
-    """Write a study's figures (:data:`FIGURES`) into ``outdir``, and no other file.
-
-    Every figure is rendered in memory first; ``outdir`` is created (if missing) only then,
-    and the figures are written all together or not at all.
-
-    Args:
-        st: the :class:`pkmtorque.studies.PathStudy`.
-        outdir: the folder (created if missing).
-        name: the file name prefix (``2rrr`` -> ``2rrr_fig4.png`` ...).
-        title: the figures' title prefix.
-        scale, unit: display unit of the efforts (1000, ``"N·mm"``).
-        paper, rates, paper_rates: the paper's peaks [unit] and the rates [%], for the bars.
-
-    Returns:
-        Figure kind -> path written, and notes on the figures skipped (Fig. 4 for r != 1).
-    """
-    figs, notes = render_figures(st, name, title, scale, unit, paper, rates, paper_rates)
-    return _write_rendered(Path(outdir), figs), notes
 
 
 # ---------------------------------------------------------------------------------- commands
@@ -651,9 +439,9 @@ def cmd_reproduce(args) -> int:
         if c in seen:
             raise InputError(f"'{c}' is given twice", key="--cases")
         seen.add(c)
-    outdir = _check_outdir(args.outdir)
+    outdir = check_outdir(args.outdir)
     inputs = [bundled_dir() / f"{c}.{ext}" for c in cases for ext in ("yaml", "urdf")]
-    _guard_figures(inputs, outdir, cases)
+    guard_figures(inputs, outdir, cases)
     t0 = time.perf_counter()
     bar = args.progress_bar
     results = reproduce(cases, bar)
@@ -666,7 +454,7 @@ def cmd_reproduce(args) -> int:
         notes += nts
         bar("figures", len(rendered), len(results))
     bar.stop()
-    figures = _write_all_rendered(outdir, rendered, inputs)
+    figures = write_all_rendered(outdir, rendered, inputs)
     seconds = time.perf_counter() - t0
     if args.json:
         out = results.to_json()
@@ -700,10 +488,10 @@ def cmd_reproduce(args) -> int:
 def cmd_report(args) -> int:
     methods = _methods(args.methods)
     mech = load_mechanism(args)
-    outdir = _check_outdir(args.outdir)
+    outdir = check_outdir(args.outdir)
     name = Path(str(args.mech)).stem
     inputs = mechanism_inputs(mech) + [args.csv]
-    _guard_figures(inputs, outdir, [name])
+    guard_figures(inputs, outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     path, info = _build_path(mech, args)
     bar = args.progress_bar
@@ -719,7 +507,7 @@ def cmd_report(args) -> int:
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
         bar("figures", 1, 1)
         bar.stop()
-        written = _write_all_rendered(outdir, [figs], inputs)[0]
+        written = write_all_rendered(outdir, [figs], inputs)[0]
     out = st.to_dict()
     out.update(
         rates=rates,
