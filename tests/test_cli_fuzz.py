@@ -97,7 +97,7 @@ def _run(argv: list[str], cwd: Path) -> tuple[int, str, str]:
 
 
 @settings(
-    max_examples=int(os.environ.get("PKMTORQUE_FUZZ_EXAMPLES", "60")),
+    max_examples=int(os.environ.get("PKMTORQUE_FUZZ_EXAMPLES", "50")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )

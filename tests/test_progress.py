@@ -68,20 +68,30 @@ def test_enabled_decides_over_the_terminal_and_json():
 
 
 # ---------------------------------------------------------------------- under a real pty
+#: a run that lasts well over a second after the bar starts, even on a fast idle machine
 LONG = ["trajectory", "2rrr", "--circle", "0.075,0.25,0.03", "--wrench", "-1,-1,0"]
-LONG += ["--samples", "40000"]
+LONG += ["--samples", "60000"]
+#: a short run, for the flags: drawn from the start (the delay set to 0 in the child)
+SHORT = [*LONG[:-1], "2000"]
+_NO_DELAY = (
+    "import sys, pkmtorque.progress as p; p.DELAY = 0.0; "
+    "from pkmtorque.cli import main; sys.exit(main(sys.argv[1:]))"
+)
 
 
-def _run_on_pty(argv: list[str], size=(24, 100)) -> tuple[int, str, str]:
+def _command(argv: list[str], delay: bool) -> list[str]:
+    if delay:
+        return [sys.executable, "-m", "pkmtorque", *argv]
+    return [sys.executable, "-c", _NO_DELAY, *argv]
+
+
+def _run_on_pty(argv: list[str], size=(24, 100), delay=True) -> tuple[int, str, str]:
     """Run the command line with stderr on a pseudo-terminal; returns (code, stdout, pty)."""
     master, slave = pty.openpty()
     if size:
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", size[0], size[1], 0, 0))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pkmtorque", *argv],
-        stdout=subprocess.PIPE,
-        stderr=slave,
-        stdin=subprocess.DEVNULL,
+        _command(argv, delay), stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL
     )
     os.close(slave)
     seen = bytearray()
@@ -106,39 +116,34 @@ def _run_on_pty(argv: list[str], size=(24, 100)) -> tuple[int, str, str]:
 
 @pytest.mark.slow
 def test_a_long_run_draws_a_bar_on_a_terminal():
+    """The default: nothing for a second, then the bar, on the terminal only."""
     t0 = time.monotonic()
     code, out, tty = _run_on_pty(LONG)
     elapsed = time.monotonic() - t0
     assert code == 0 and "max |tau|" in out
-    assert elapsed > 1.5, "the run is meant to last more than the delay"
+    assert elapsed > 2.0, "the run is meant to last more than the delay"
     assert "path IK" in tty and "%|" in tty, tty[-500:]
     assert "\x1b" not in out and "%|" not in out  # the report is clean
 
 
-@pytest.mark.slow
 def test_a_terminal_without_a_size_still_gets_a_bar():
-    code, out, tty = _run_on_pty(LONG, size=None)  # a bare pty reports 0 x 0
-    assert code == 0 and "path IK" in tty and "%|" in tty
+    code, out, tty = _run_on_pty(SHORT, size=None, delay=False)  # a bare pty reports 0 x 0
+    assert code == 0 and "%|" in tty
 
 
-@pytest.mark.slow
 def test_no_progress_draws_nothing_on_a_terminal():
-    code, out, tty = _run_on_pty([*LONG, "--no-progress"])
+    code, out, tty = _run_on_pty(SHORT, delay=False)
+    assert code == 0 and "%|" in tty  # (drawn without the flag)
+    code, out, tty = _run_on_pty([*SHORT, "--no-progress"], delay=False)
     assert code == 0 and "max |tau|" in out and tty == ""
+    code, out, tty = _run_on_pty([*SHORT, "--json"], delay=False)
+    assert code == 0 and out.startswith("{") and tty == ""  # JSON: no bar unless --progress
 
 
 def test_progress_draws_without_a_terminal():
     res = subprocess.run(
-        [sys.executable, "-m", "pkmtorque", *LONG[:-1], "30000", "--progress"],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        _command([*SHORT, "--progress"], delay=False), capture_output=True, text=True, timeout=300
     )
     assert res.returncode == 0 and "%|" in res.stderr  # a stage's bar (path IK, distribution)
-    res = subprocess.run(
-        [sys.executable, "-m", "pkmtorque", *LONG[:-1], "30000"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    res = subprocess.run(_command(SHORT, delay=False), capture_output=True, text=True, timeout=300)
     assert res.returncode == 0 and res.stderr == ""  # a pipe: no bar by default
