@@ -35,8 +35,8 @@ __all__ = [
     "count",
     "fmt_number",
     "fmt_values",
-    "output_files",
     "report_stream",
+    "check_input",
     "check_memory",
 ]
 
@@ -357,11 +357,6 @@ def restate(err: PkmError, args: argparse.Namespace | None) -> PkmError:
 
 
 # ---------------------------------------------------------------------------------- outputs
-def output_files(inputs: list[Any]) -> OutputFiles:
-    """The :class:`pkmtorque.fileio.OutputFiles` of a command (``-`` writes to stdout)."""
-    return OutputFiles(inputs=inputs)
-
-
 def report_stream(out: OutputFiles | None):
     """Where a command prints its report: stdout, or stderr when an output claimed ``-``."""
     return sys.stderr if out is not None and out.to_stdout else sys.stdout

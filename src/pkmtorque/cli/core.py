@@ -109,7 +109,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--weights",
         metavar="W",
         help="actuator ratings [N·m or N]: one per actuator, or NAME=W items (the others 1); "
-        "minmax then minimises max |tau_i| / W_i",
+        "minmax then minimises max |tau_i| / W_i, weighted sum (tau_i / W_i)^2",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_distribute)
