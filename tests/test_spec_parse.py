@@ -129,7 +129,39 @@ def test_unknown_top_level_key_fields(tmp_path):
         ({"actuated": None}, "actuated", "missing: the actuated joints"),
         ({"actuated": []}, "actuated", "expected a non-empty list of joint names"),
         ({"actuated": ["A", True]}, "actuated[1]", "expected a name, got True"),
-        ({"end_effector": ["tool"]}, "end_effector", "expected a mapping {frame, task}"),
+        ({"end_effector": "tool"}, "end_effector", "expected a mapping {frame, task} or a list"),
+        ({"end_effector": ["tool"]}, "end_effector[0]", "expected a mapping {frame, task}"),
+        (
+            {"end_effector": [{"frame": "tool", "task": ["x"]}, {"frame": "tool", "task": ["y"]}]},
+            "end_effector[1].frame",
+            "frame 'tool' is listed twice",
+        ),
+        ({"locked": [1]}, "locked", "expected a mapping joint -> value"),
+        ({"locked": {"C": "a"}}, "locked.C", "expected a finite number, got 'a'"),
+        ({"rank_tol": 0.5}, "rank_tol", "expected a relative tolerance in (0, 0.1]"),
+        ({"rank_tol": "big"}, "rank_tol", "expected a finite number"),
+        ({"seed": {"A": 10**400}}, "seed.A", "expected a finite number, got 1000"),
+        ({"seed": {"keyframe": [1]}}, "seed.keyframe", "expected a name"),
+        ({"urdf": []}, "urdf", "expected a file, or a non-empty list of parts"),
+        ({"urdf": [{"prefix": "a_"}]}, "urdf[0]", "missing 'file'"),
+        ({"urdf": [{"file": "2rrr.urdf", "size": 1}]}, "urdf[0].size", "unknown key 'size'"),
+        ({"urdf": [{"file": "nope.urdf"}]}, "urdf[0].file", "no such file"),
+        (
+            {"urdf": [{"file": "package://nopkg/x.urdf"}]},
+            "urdf[0].file",
+            "'package://nopkg/x.urdf' not found",
+        ),
+        (
+            {
+                "urdf": [
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                ]
+            },
+            "urdf[1].prefix",
+            "prefix 'a_' is used by an earlier part",
+        ),
+        ({"urdf": [{"file": "2rrr.urdf", "xyz": [0, 0]}]}, "urdf[0].xyz", "three numbers"),
         ({"end_effector": {"frame": "tool"}}, "end_effector", "needs both 'frame' and 'task'"),
         (
             {"end_effector": {"frame": "tool", "task": ["x", "x"]}},

@@ -23,6 +23,7 @@ from .errors import (
     MissingDependency,
     NameNotFound,
     PkmError,
+    PkmWarning,
     ShapeError,
     SingularityError,
 )
@@ -40,6 +41,10 @@ __all__ = [
     "PathResult",
     "distribute",
     "Distribution",
+    "capability",
+    "Capability",
+    "workspace",
+    "WorkspaceMap",
     "PkmError",
     "InputError",
     "MechanismFileError",
@@ -51,6 +56,7 @@ __all__ = [
     "BranchJumpError",
     "SingularityError",
     "InfeasibleError",
+    "PkmWarning",
 ]
 
 
@@ -61,4 +67,8 @@ def __getattr__(name):
         from . import distribution
 
         return getattr(distribution, name)
+    if name in ("capability", "Capability", "workspace", "WorkspaceMap"):
+        from . import design
+
+        return getattr(design, name)
     raise AttributeError(f"module 'pkmtorque' has no attribute {name!r}")

@@ -27,6 +27,7 @@ __all__ = [
     "jsonable",
     "mechanism_inputs",
     "methods_help",
+    "sizing_table",
     "OPTIONS",
     "MAX_SAMPLES",
     "option_for",
@@ -65,6 +66,10 @@ OPTIONS: dict[str, tuple[str, ...]] = {
     "cases": ("--cases",),
     "package_dirs": ("--package-dir",),
     "plane_normal": ("--plane-normal",),
+    "grid": ("--grid",),
+    "candidates": ("--candidates",),
+    "count": ("--count",),
+    "directions": ("--along",),
 }
 
 #: the most samples a path may have on the command line (beyond it the arrays alone fill
@@ -73,7 +78,7 @@ MAX_SAMPLES = 10_000_000
 
 
 def add_mechanism_args(p: argparse.ArgumentParser) -> None:
-    """MECH plus the end-effector overrides every command takes."""
+    """MECH plus the end-effector, seed and tolerance overrides every command takes."""
     p.add_argument(
         "mech",
         metavar="MECH",
@@ -81,22 +86,84 @@ def add_mechanism_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--end-effector",
-        metavar="FRAME",
-        help="end-effector frame, where the file names none (or to override it)",
+        metavar="FRAME[,FRAME...]",
+        help="end-effector frame, where the file names none (or to override it); several "
+        "frames separated by commas (j's rows follow them in order)",
     )
     p.add_argument(
-        "--task", metavar="COORDS", help="task coordinates for --end-effector, e.g. y,z or x,y,rz"
+        "--task",
+        metavar="COORDS",
+        help="task coordinates for --end-effector, e.g. y,z or x,y,rz; for several frames one "
+        'block per frame separated by ";" (e.g. "x,y,z;x,y,z"), or one block for all',
     )
+    p.add_argument(
+        "--seed-joint",
+        metavar="JOINT=VALUE",
+        action="append",
+        help="seed value of a joint, over the file's seed (repeat the option for several "
+        "joints; a multi-DOF joint takes comma-separated values)",
+    )
+    p.add_argument("--keyframe", metavar="NAME", help="start the seed from this MJCF keyframe")
+    p.add_argument(
+        "--rank-tol",
+        metavar="TOL",
+        type=float,
+        help="relative rank tolerance for mobility and idle motions (default 1e-9, or the "
+        "file's rank_tol); a near-idle motion of a smaller size counts as idle",
+    )
+
+
+def _seed_option(items: list[str] | None, keyframe: str | None) -> dict[str, Any] | None:
+    """``--seed-joint JOINT=VALUE`` (repeated) and ``--keyframe NAME`` as ``load``'s
+    ``seed=``."""
+    if not items and keyframe is None:
+        return None
+    seed: dict[str, Any] = {}
+    for item in items or []:
+        name, eq, text = str(item).partition("=")
+        if not eq or not name.strip():
+            raise InputError(f"--seed-joint: expected JOINT=VALUE, got '{item}'")
+        vals = parse_vector(text, f"--seed-joint {name.strip()}")
+        seed[name.strip()] = float(vals[0]) if vals.size == 1 else [float(v) for v in vals]
+    if keyframe is not None:
+        if not str(keyframe).strip():
+            raise InputError("--keyframe: empty value")
+        seed["keyframe"] = keyframe
+    return seed
 
 
 def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
+    """The mechanism an ``add_mechanism_args`` command names; pkmtorque's warnings (e.g. a
+    Gepetto file's ignored joint names) go to standard error, one line each."""
+    import warnings
+
+    from ..errors import PkmWarning
     from ..mechanism import load
 
     for option, value in (("--end-effector", args.end_effector), ("--task", args.task)):
         if value is not None and not str(value).strip():
             raise InputError("empty value", key=option)
     check_input(args.mech, "MECH")
-    mech = load(args.mech, end_effector=args.end_effector, task=args.task)
+    frames = args.end_effector
+    if frames is not None and "," in frames:
+        frames = [f.strip() for f in frames.split(",")]
+        if not all(frames):
+            raise InputError(f"empty frame name in '{args.end_effector}'", key="--end-effector")
+    seed = _seed_option(getattr(args, "seed_joint", None), getattr(args, "keyframe", None))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PkmWarning)
+        mech = load(
+            args.mech,
+            end_effector=frames,
+            task=args.task,
+            seed=seed,
+            rank_tol=getattr(args, "rank_tol", None),
+        )
+    for w in caught:
+        if issubclass(w.category, PkmWarning):
+            print(f"warning: {w.message}", file=sys.stderr)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if need_ee and mech.end_effector is None:
         raise InputError(
             f"{args.mech}: the file names no end-effector: give --end-effector FRAME --task COORDS"
@@ -318,6 +385,31 @@ def methods_help() -> str:
         text += f"; the limits are enforced by {listed(bounded)} only"
     if square:
         text += f"; {listed(square)} need a regular square sub-matrix of j"
+    return text
+
+
+def sizing_table(sz, unit: str, region: str = "path") -> str:
+    """The actuator sizing of a :class:`pkmtorque.design.Sizing`: per actuator, the peak and
+    RMS effort each method needs, and the smallest uniform rating."""
+    from ..distribution import METHODS
+
+    def label(m: str) -> str:
+        return METHODS[m].label if m in METHODS else m
+
+    methods = [m for m in sz.methods if m in sz.peak]
+    header = ["actuator"] + [f"{label(m)} {k} [{unit}]" for m in methods for k in ("peak", "rms")]
+    rows = [
+        [a] + [f"{v[m][i]:.4g}" for m in methods for v in (sz.peak, sz.rms)]
+        for i, a in enumerate(sz.actuated)
+    ]
+    text = "actuator sizing (peak and RMS effort over the samples):\n" + format_table(rows, header)
+    for m, why in sz.skipped.items():
+        text += f"\n{label(m)} left out: {why}"
+    if sz.uniform_rating is not None:
+        text += (
+            f"\nsmallest uniform rating holding the load all along the {region}: "
+            f"{sz.uniform_rating:.4g} {unit} (the min-max peak)"
+        )
     return text
 
 

@@ -171,14 +171,15 @@ def _show(args, mech, out: OutputFiles) -> int:
             viz.export_html(mech, q, out.staging_path(args.html), tau=tau, wrench=w, **kw)
             out.commit()
             print(f"wrote {args.html}")
-        url = None
+        viewer = None
         if args.open:
-            url = viz.serve(mech, q, tau=tau, wrench=w, **kw)
+            viewer = viz.serve(mech, q, tau=tau, wrench=w, **kw)
     for wm in caught:
         if issubclass(wm.category, viz.VizWarning):
             print(f"warning: {wm.message}", file=sys.stderr)
-    if url is None:
+    if viewer is None:
         return 0
+    url = viewer.url
     try:
         print(f"meshcat viewer: {url}")
         if args.no_wait:
@@ -192,7 +193,7 @@ def _show(args, mech, out: OutputFiles) -> int:
         print("stopped", file=sys.stderr)
         return 0
     finally:
-        viz.stop(url)
+        viewer.stop()
 
 
 def _open_browser(url: str) -> None:

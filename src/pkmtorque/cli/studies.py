@@ -36,6 +36,7 @@ from .common import (
     methods_help,
     parse_vector,
     report_stream,
+    sizing_table,
 )
 from .figures import (
     DEFAULT_OUTDIR,
@@ -48,7 +49,16 @@ from .figures import (
     write_figures,
 )
 
-__all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
+__all__ = [
+    "register",
+    "FIGURES",
+    "profiles_csv",
+    "render_figures",
+    "write_figures",
+    "figure_paths",
+    "path_args",
+    "build_path",
+]
 
 #: what ``-`` as an output file means
 STDOUT = "-"
@@ -63,7 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "every method, and print the peak |tau| of each.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--out-csv",
@@ -114,7 +124,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"path (no paper column), in SI units (N·m or N): {figs}, NAME the file's stem.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
     p.add_argument(
         "--outdir",
         default=DEFAULT_OUTDIR,
@@ -125,7 +135,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_report)
 
 
-def _path_args(p: argparse.ArgumentParser) -> None:
+def path_args(p: argparse.ArgumentParser) -> None:
     """The path options of trajectory and report, and the methods to run along the path."""
     p.add_argument(
         "--circle",
@@ -178,7 +188,7 @@ def _check_cells(text: str, what: str, sep: str = ",") -> None:
             raise InputError(f"{what} '{text}': value {k + 1} of {len(cells)} is empty")
 
 
-def _build_path(mech, args):
+def build_path(mech, args):
     from ..studies import make_path
 
     given = [f"--{k}" for k in ("circle", "waypoints", "csv") if getattr(args, k) is not None]
@@ -375,7 +385,7 @@ def cmd_trajectory(args) -> int:
                     f"pip install meshcat): {exc}"
                 ) from None
         w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-        path, info = _build_path(mech, args)
+        path, info = build_path(mech, args)
         st = _run(mech, path, info, w, methods, bar)
         outputs: dict[str, str] = {}
         if not _infeasible(st):
@@ -493,7 +503,7 @@ def cmd_report(args) -> int:
     inputs = mechanism_inputs(mech) + [args.csv]
     guard_figures(inputs, outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
+    path, info = build_path(mech, args)
     bar = args.progress_bar
     st = _run(mech, path, info, w, methods, bar)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
@@ -508,8 +518,12 @@ def cmd_report(args) -> int:
         bar("figures", 1, 1)
         bar.stop()
         written = write_all_rendered(outdir, [figs], inputs)[0]
+    from ..design.sizing import sizing_from_efforts
+
+    sizing = sizing_from_efforts(st.tau, st.actuated, st.max_abs.get("minmax"), skipped=st.skipped)
     out = st.to_dict()
     out.update(
+        sizing=sizing.to_dict(),
         rates=rates,
         rate_reference=ref,
         figures=written,
@@ -525,6 +539,8 @@ def cmd_report(args) -> int:
             print(note)
         print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
+        print()
+        print(sizing_table(sizing, unit, "path"))
         if written:
             print("figures: " + ", ".join(written.values()))
         for n in notes:

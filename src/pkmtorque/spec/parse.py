@@ -12,6 +12,8 @@ from typing import Any
 
 from ..errors import format_choices
 from . import sections
+from .compose import parse_parts
+from .packages import path_kind
 from .schema import MechanismSpec
 from .yaml_io import line_map, read_yaml
 
@@ -26,8 +28,10 @@ TOP_KEYS = (
     "actuated",
     "end_effector",
     "seed",
+    "locked",
     "frames",
     "limits",
+    "rank_tol",
     "study",
     "description",
 )
@@ -50,7 +54,14 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
     probe = MechanismSpec(name="", model_file=Path(), path=path, lines=lines)
     _check_top(probe, data)
     base = path.parent if path is not None else Path.cwd()
-    fmt, model_file = _model_file(probe, data, base)
+    parts = ()
+    if isinstance(data.get("urdf"), list):
+        if "mjcf" in data:
+            raise probe.error("mjcf", "give either 'urdf' or 'mjcf', not both")
+        parts = parse_parts(probe, data["urdf"], base)
+        fmt, model_file = "urdf", parts[0].file
+    else:
+        fmt, model_file = _model_file(probe, data, base)
     name = str(data.get("name") or (path.stem if path is not None else model_file.stem))
     spec = MechanismSpec(
         name=name,
@@ -58,13 +69,16 @@ def parse_spec(data: Any, path: str | Path | None = None) -> MechanismSpec:
         path=path,
         lines=lines,
         model_format=fmt,
+        parts=parts,
         description=str(data.get("description") or ""),
     )
     spec.frames = sections.parse_frames(spec, data.get("frames"))
     spec.loops = sections.parse_loops(spec, data.get("loops"))
     spec.actuated = sections.parse_actuated(spec, data.get("actuated"))
-    spec.end_effector = sections.parse_end_effector(spec, data.get("end_effector"))
-    spec.seed = sections.parse_seed(spec, data.get("seed"))
+    spec.end_effectors = sections.parse_end_effector(spec, data.get("end_effector"))
+    spec.seed, spec.keyframe = sections.parse_seed(spec, data.get("seed"))
+    spec.locked = sections.parse_locked(spec, data.get("locked"))
+    spec.rank_tol = sections.parse_rank_tol(spec, data.get("rank_tol"))
     spec.limits = sections.parse_limits(spec, data.get("limits"), spec.actuated)
     spec.study = sections.parse_study(spec, data.get("study"))
     return spec
@@ -98,8 +112,11 @@ def _model_file(probe: MechanismSpec, data: dict, base: Path) -> tuple[str, Path
     if fmt not in data:
         raise probe.error("urdf", "missing: the spanning tree's file ('urdf: robot.urdf')")
     model_file = base / sections.as_name(probe, fmt, data[fmt])
-    if not model_file.exists():
+    kind = path_kind(model_file)
+    if kind == "missing":
         raise probe.error(fmt, f"no such file: {model_file}", value=str(model_file))
-    if model_file.is_dir():
+    if kind == "folder":
         raise probe.error(fmt, f"{model_file} is a folder, not a {fmt.upper()} file")
+    if kind != "file":
+        raise probe.error(fmt, f"cannot use {str(model_file)[:80]!r}: {kind}", value=data[fmt])
     return fmt, model_file
