@@ -1,4 +1,5 @@
-"""Helpers shared by the command groups: loading, parsing vectors, output."""
+"""Helpers shared by the command groups: loading, parsing vectors, output, and the one table
+that maps the library's error keys to the options that set them (:data:`OPTIONS`)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import write_atomic
+from ..errors import InputError, MechanismFileError, PkmError
+from ..fileio import OutputFiles, write_atomic
 
 __all__ = [
     "add_mechanism_args",
@@ -24,13 +25,64 @@ __all__ = [
     "write_atomic",
     "format_table",
     "jsonable",
-    "guard_outputs",
     "mechanism_inputs",
     "methods_help",
     "add_gravity_arg",
     "parse_gravity",
     "sizing_table",
+    "OPTIONS",
+    "MAX_SAMPLES",
+    "option_for",
+    "restate",
+    "command_options",
+    "count",
+    "fmt_number",
+    "fmt_values",
+    "report_stream",
+    "check_input",
+    "check_memory",
 ]
+
+#: the library's error keys (the Python API's parameter names, :class:`PkmError.key`) -> the
+#: command-line options that set them, the first one a command has being named: ``method`` is
+#: ``--method`` for ``distribute`` and ``--methods`` along a path. A dotted key names a part of
+#: its head's value: ``hold.rz`` -> ``--hold rz``, ``circle.radius`` -> ``--circle radius``.
+#: Errors about a mechanism file (:class:`MechanismFileError`) keep their file keys. Add a row
+#: here with every option whose value reaches the library.
+OPTIONS: dict[str, tuple[str, ...]] = {
+    "pose": ("--pose",),
+    "wrench": ("--wrench",),
+    "samples": ("--samples",),
+    "hold": ("--hold",),
+    "end_effector": ("--end-effector",),
+    "task": ("--task",),
+    "method": ("--method", "--methods"),
+    "methods": ("--methods", "--method"),
+    "lower": ("--limits",),
+    "upper": ("--limits",),
+    "weights": ("--weights",),
+    "circle": ("--circle",),
+    "waypoints": ("--waypoints",),
+    "csv": ("--csv",),
+    "reference": ("--reference",),
+    "cases": ("--cases",),
+    "package_dirs": ("--package-dir",),
+    "plane_normal": ("--plane-normal",),
+    "grid": ("--grid",),
+    "candidates": ("--candidates",),
+    "count": ("--count",),
+    "directions": ("--along",),
+    "period": ("--period",),
+    "times": ("--csv",),
+    "gravity": ("--gravity",),
+    "rank_tol": ("--rank-tol",),
+    "keyframe": ("--keyframe",),
+    "seed": ("--seed-joint",),
+}
+
+#: the most samples a path may have on the command line (beyond it the arrays alone fill
+#: gigabytes)
+MAX_SAMPLES = 10_000_000
 
 
 def add_mechanism_args(p: argparse.ArgumentParser) -> None:
@@ -98,12 +150,13 @@ def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
 
     for option, value in (("--end-effector", args.end_effector), ("--task", args.task)):
         if value is not None and not str(value).strip():
-            raise InputError(f"{option}: empty value")
+            raise InputError("empty value", key=option)
+    check_input(args.mech, "MECH")
     frames = args.end_effector
     if frames is not None and "," in frames:
         frames = [f.strip() for f in frames.split(",")]
         if not all(frames):
-            raise InputError(f"--end-effector: empty frame name in '{args.end_effector}'")
+            raise InputError(f"empty frame name in '{args.end_effector}'", key="--end-effector")
     seed = _seed_option(getattr(args, "seed_joint", None), getattr(args, "keyframe", None))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PkmWarning)
@@ -126,6 +179,84 @@ def load_mechanism(args: argparse.Namespace, need_ee: bool = True):
     return mech
 
 
+def check_input(text: str, key: str) -> None:
+    """An input the loaders can read: a name the file system can hold (a clean error instead
+    of ``OSError``), a regular file or folder (a FIFO would block, a device never ends)."""
+    import errno
+    import os
+    import stat
+
+    try:
+        st = os.stat(text)
+    except FileNotFoundError:
+        return  # the loaders say so, with the alternatives (bundled names)
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise InputError(
+                f"file name too long ({len(os.fsencode(str(text)))} bytes): '{str(text)[:40]}...'",
+                key=key,
+            ) from None
+        raise InputError(
+            f"cannot read: {exc.strerror or exc}", key=key, location=str(text)
+        ) from None
+    except ValueError:
+        raise InputError("a file name with a NUL character", key=key) from None
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode)):
+        raise InputError(
+            "is a device, FIFO or socket, not a mechanism file", key=key, location=str(text)
+        )
+
+
+def count(minimum: int = 1, maximum: int = MAX_SAMPLES, what: str = "an integer"):
+    """An argparse ``type``: an integer in [minimum, maximum], refused in one line."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(str(text).strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected at least {minimum}, got {value}")
+        if value > maximum:
+            shown = str(value) if len(str(value)) <= 24 else f"{str(value)[:12]}... "
+            raise argparse.ArgumentTypeError(f"expected at most {maximum}, got {shown}")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
+def fmt_number(value: float, digits: int = 6) -> str:
+    """``{:.6g}`` without floating-point dust: |v| below 1e-12 prints as 0, never -0 or
+    -6e-17 (poses in m and rad, efforts in N·m or N)."""
+    v = float(value)
+    if abs(v) < 1e-12:
+        v = 0.0
+    return f"{v:.{digits}g}"
+
+
+def fmt_values(names, values, units=None, digits: int = 6) -> str:
+    """``x = 0.08 m, y = 0.26 m, rz = 0 rad`` (units from the coordinate or component names
+    when ``units`` is None)."""
+    parts = []
+    for k, (n, v) in enumerate(zip(names, values)):
+        u = units[k] if units is not None else _unit_of(n)
+        parts.append(f"{n} = {fmt_number(v, digits)}" + (f" {u}" if u else ""))
+    return ", ".join(parts)
+
+
+def _unit_of(name: str) -> str:
+    if name in ("x", "y", "z"):
+        return "m"
+    if name in ("rx", "ry", "rz"):
+        return "rad"
+    if name in ("fx", "fy", "fz"):
+        return "N"
+    if name in ("mx", "my", "mz"):
+        return "N·m"
+    return ""
+
+
 def parse_vector(
     text: str, what: str, n: int | None = None, names: tuple[str, ...] | None = None
 ) -> np.ndarray:
@@ -133,16 +264,16 @@ def parse_vector(
     parts = str(text).replace(";", ",").split(",")
     empty = [k + 1 for k, s in enumerate(parts) if s.strip() == ""]
     if empty:
-        raise InputError(f"{what}: empty value (number {empty[0]} of {len(parts)}) in '{text}'")
+        raise InputError(f"empty value (number {empty[0]} of {len(parts)}) in '{text}'", key=what)
     try:
         vals = np.array([float(s) for s in parts])
     except ValueError:
-        raise InputError(f"{what}: expected comma-separated numbers, got '{text}'") from None
+        raise InputError(f"expected comma-separated numbers, got '{text}'", key=what) from None
     if n is not None and vals.size != n:
         lbl = f" ({','.join(names)})" if names else ""
-        raise InputError(f"{what}: expected {n} values{lbl}, got {vals.size}")
+        raise InputError(f"expected {n} values{lbl}, got {vals.size}", key=what)
     if not np.all(np.isfinite(vals)):
-        raise InputError(f"{what}: NaN or infinite value in '{text}'")
+        raise InputError(f"NaN or infinite value in '{text}'", key=what)
     return vals
 
 
@@ -164,16 +295,16 @@ def parse_named_values(
             if not part.strip():
                 continue
             if "=" not in part:
-                raise InputError(f"{what}: expected NAME=VALUE, got '{part}'")
+                raise InputError(f"expected NAME=VALUE, got '{part}'", key=what)
             name, value = (s.strip() for s in part.split("=", 1))
             if name not in valid:
                 raise NameNotFound("name", name, valid, what)
             try:
                 v = float(value)
             except ValueError:
-                raise InputError(f"{what}: '{name}={value}' is not a number") from None
+                raise InputError(f"'{name}={value}' is not a number", key=what) from None
             if not math.isfinite(v):
-                raise InputError(f"{what}: '{name}={value}' is not finite")
+                raise InputError(f"'{name}={value}' is not finite", key=what)
             out[name] = v
     return out
 
@@ -238,34 +369,6 @@ def format_table(
     if header:
         lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
-
-
-def guard_outputs(inputs: list[Any], outputs: dict[str, Any]) -> None:
-    """Refuse outputs that would overwrite an input or each other (before any work is done).
-
-    Args:
-        inputs: paths the command reads (mechanism file, its URDF, a CSV of poses, ...).
-        outputs: option name -> path the command will write (``None`` entries are skipped).
-
-    Raises:
-        InputError: naming the option and the file it would clobber.
-    """
-    seen: dict[Path, str] = {}
-    ins = {Path(p).resolve(): str(p) for p in inputs if p is not None}
-    for option, path in outputs.items():
-        if path is None:
-            continue
-        if str(path).strip() == "":
-            raise InputError(f"{option}: empty file name")
-        real = Path(path).resolve()
-        if real in ins:
-            raise InputError(
-                f"{option} {path}: that is an input of this command ({ins[real]}); "
-                "choose another file name"
-            )
-        if real in seen:
-            raise InputError(f"{option} {path}: {seen[real]} writes the same file")
-        seen[real] = option
 
 
 def mechanism_inputs(mech) -> list[Path]:
@@ -335,3 +438,85 @@ def sizing_table(sz, unit: str, region: str = "path") -> str:
             f"{sz.uniform_rating:.4g} {unit} (the min-max peak)"
         )
     return text
+
+
+# ------------------------------------------------------------------------ errors -> options
+def command_options(args: argparse.Namespace | None) -> set[str]:
+    """The long options of the command that parsed ``args`` (from its destinations)."""
+    if args is None:
+        return set()
+    return {"--" + str(dest).replace("_", "-") for dest in vars(args)}
+
+
+def option_for(key: str | None, options: set[str]) -> str | None:
+    """The option that sets the library's parameter ``key`` (:data:`OPTIONS`), or None.
+
+    ``hold.rz`` -> ``--hold rz``; ``wrench`` -> ``--wrench``; a key no option of this command
+    sets -> None.
+    """
+    if not key:
+        return None
+    cut = min((k for k in (key.find("."), key.find("[")) if k > 0), default=len(key))
+    head, rest = key[:cut], key[cut:]
+    for option in OPTIONS.get(head, ()):
+        if option in options:
+            if rest.startswith("."):
+                return f"{option} {rest[1:]}"
+            return option + rest
+    return None
+
+
+def restate(err: PkmError, args: argparse.Namespace | None) -> PkmError:
+    """The error with its ``key`` replaced by the option that set it (from the fields alone;
+    the message is composed anew). Errors about a mechanism file keep their file keys."""
+    if isinstance(err, MechanismFileError):
+        return err
+    option = option_for(err.key, command_options(args))
+    return err.restated(key=option) if option is not None else err
+
+
+# ---------------------------------------------------------------------------------- outputs
+def report_stream(out: OutputFiles | None):
+    """Where a command prints its report: stdout, or stderr when an output claimed ``-``."""
+    return sys.stderr if out is not None and out.to_stdout else sys.stdout
+
+
+# ---------------------------------------------------------------------------------- memory
+def _available_memory() -> float | None:
+    """Bytes this process may still allocate: the smaller of the system's available memory
+    and the headroom under its address-space limit (None where unknown)."""
+    limits = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    limits.append(float(line.split()[1]) * 1024)
+    except OSError:
+        pass
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm", encoding="ascii") as fh:
+                used = float(fh.read().split()[0]) * resource.getpagesize()
+            limits.append(max(0.0, soft - used))
+    except (ImportError, OSError, ValueError):
+        pass
+    return min(limits) if limits else None
+
+
+def check_memory(mech, samples: int, methods: int) -> None:
+    """Refuse at once a path whose arrays alone cannot fit in memory (rather than failing
+    minutes later): a lower estimate of what the path kinematics and the distributions keep
+    per sample, against what the process may still allocate."""
+    m, n = len(mech.task), mech.n_actuated
+    per_sample = 16 * (mech.nq + m + m * n + 2 + n * methods + mech.nv * mech.nv)
+    need = float(per_sample) * samples
+    have = _available_memory()
+    if have is not None and need > have:
+        raise PkmError(
+            f"{samples} samples need at least {need / 2**30:.2f} GiB of memory, and "
+            f"{have / 2**30:.2f} GiB are available: give fewer samples",
+            key="samples",
+        )

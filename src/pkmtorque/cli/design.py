@@ -12,60 +12,28 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
 import time
-from collections.abc import Iterator
 
 import numpy as np
 
-from ..errors import InfeasibleError, InputError, PkmError
+from ..errors import InfeasibleError, InputError
+from ..fileio import OutputFiles
 from .common import (
     add_mechanism_args,
     emit_json,
     format_table,
-    guard_outputs,
     load_mechanism,
     mechanism_inputs,
     methods_help,
     parse_pose,
     parse_vector,
     sizing_table,
-    write_atomic,
 )
 from .core import parse_limits
 from .studies import build_path, path_args
 
 __all__ = ["register", "workspace_csv"]
-
-#: the library's parameter names (error keys) -> the options they come from
-_OPTIONS = {
-    "grid": "--grid",
-    "hold": "--hold",
-    "method": "--method",
-    "methods": "--methods",
-    "wrench": "--wrench",
-    "lower": "--limits",
-    "upper": "--limits",
-    "candidates": "--candidates",
-    "count": "--count",
-    "directions": "--along",
-    "weights": "--weights",
-}
-
-
-@contextlib.contextmanager
-def _options() -> Iterator[None]:
-    """Restate the library's errors with the options their keys come from (``grid.x`` ->
-    ``--grid x``), from the errors' fields alone."""
-    try:
-        yield
-    except PkmError as exc:
-        key = exc.key or ""
-        head, _, sub = key.partition(".")
-        if head in _OPTIONS:
-            raise exc.restated(key=_OPTIONS[head] + (f" {sub}" if sub else "")) from None
-        raise
 
 
 def _figure_arg(p: argparse.ArgumentParser, what: str) -> None:
@@ -179,24 +147,31 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 # ---------------------------------------------------------------------------------- helpers
-def _check_plot(path: str | None, inputs: list) -> None:
-    if path is None:
-        return
-    from ..plots import figure_format
+def _outputs(inputs: list, **paths: str | None) -> OutputFiles:
+    """Every output of the command claimed before the work (option -> path; ``out_csv`` for
+    ``--out-csv``): refused at once if it is an input, a special file, in no folder..."""
+    out = OutputFiles(inputs=inputs)
+    for name, path in paths.items():
+        option = "--" + name.replace("_", "-")
+        if path == "-":
+            raise InputError("give a file name (standard output carries the report)", key=option)
+        out.claim(path, option)
+        if option == "--plot" and path is not None:
+            from ..plots import figure_format
 
-    guard_outputs(inputs, {"--plot": path})
-    figure_format(path, "--plot")
-    _check_folder(path, "--plot")
+            figure_format(path, "--plot")
+    return out
 
 
-def _check_folder(path: str, what: str) -> None:
-    from pathlib import Path
-
-    folder = Path(path).parent if str(Path(path).parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{what} {path}: folder '{folder}' does not exist")
-    if Path(path).is_dir():
-        raise InputError(f"{what} {path}: is a folder, not a file name")
+def _write(out: OutputFiles, data: dict[str, tuple[str, bytes | str]]) -> dict[str, str]:
+    """Stage every output, then rename them all (or none): kind -> path written."""
+    try:
+        for path, payload in data.values():
+            out.stage(path, payload)
+        out.commit()
+    finally:
+        out.discard()
+    return {kind: str(path) for kind, (path, _) in data.items()}
 
 
 def _render(fig, path: str) -> bytes:
@@ -222,7 +197,7 @@ def cmd_capability(args) -> int:
     from ..design import capability
 
     mech = load_mechanism(args)
-    _check_plot(args.plot, mechanism_inputs(mech))
+    files = _outputs(mechanism_inputs(mech), plot=args.plot)
     pose = parse_pose(mech, args.pose)
     comps = mech.wrench_components
     m = len(comps)
@@ -243,8 +218,7 @@ def cmd_capability(args) -> int:
     q = mech.q0 if pose is None else mech.ik(pose)
     pose = mech.pose(q)
     j = mech.actuation_matrix(q)
-    with _options():
-        cap = capability(j, lo, hi, w, components=comps)
+    cap = capability(j, lo, hi, w, components=comps)
     holds = bool(cap.holds_offset)
     hh, b = cap.facets
     r_f, d_f = cap.radius([k for k, c in enumerate(comps) if c.startswith("f")])
@@ -272,7 +246,7 @@ def cmd_capability(args) -> int:
         from ..plots_design import figure_capability
 
         data = _render(figure_capability(cap, title=f"{mech.name}: force capability"), args.plot)
-        out["plot"] = str(write_atomic(args.plot, data))
+        out["plot"] = _write(files, {"plot": (args.plot, data)})["plot"]
     if args.json:
         emit_json(out)
     else:
@@ -349,31 +323,28 @@ def cmd_workspace(args) -> int:
 
     mech = load_mechanism(args)
     inputs = mechanism_inputs(mech)
-    guard_outputs(inputs, {"--out-csv": args.out_csv, "--plot": args.plot})
-    _check_plot(args.plot, inputs)
-    if args.out_csv:
-        _check_folder(args.out_csv, "--out-csv")
+    files = _outputs(inputs, out_csv=args.out_csv, plot=args.plot)
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
     lo, hi = _bounds(args, mech)
     t0 = time.perf_counter()
-    with _options():
-        ws = workspace(
-            mech, args.grid, hold=args.hold, wrench=w, method=args.method, lower=lo, upper=hi
-        )
+    ws = workspace(
+        mech, args.grid, hold=args.hold, wrench=w, method=args.method, lower=lo, upper=hi
+    )
     seconds = time.perf_counter() - t0
     if args.plot and len(ws.grid.names) > 2:
         raise InputError(f"--plot: the figure draws 1-D or 2-D grids, not {len(ws.grid.names)}-D")
-    outputs = {}
     csv = workspace_csv(ws) if args.out_csv else None
     png = None
     if args.plot:
         from ..plots_design import figure_workspace
 
         png = _render(figure_workspace(ws), args.plot)
+    staged = {}
     if csv is not None:
-        outputs["csv"] = str(write_atomic(args.out_csv, csv))
+        staged["csv"] = (args.out_csv, csv)
     if png is not None:
-        outputs["plot"] = str(write_atomic(args.plot, png))
+        staged["plot"] = (args.plot, png)
+    outputs = _write(files, staged)
     if args.json:
         emit_json(ws.to_dict())
         return 0
@@ -418,7 +389,7 @@ def cmd_layouts(args) -> int:
 
     mech = load_mechanism(args)
     inputs = mechanism_inputs(mech) + [args.csv]
-    _check_plot(args.plot, inputs)
+    files = _outputs(inputs, plot=args.plot)
     given = [f"--{k}" for k in ("circle", "waypoints", "csv", "grid") if getattr(args, k)]
     if len(given) != 1:
         got = f"got {' and '.join(given)}" if given else "got none"
@@ -437,8 +408,7 @@ def cmd_layouts(args) -> int:
         path, info = build_path(mech, args)
         kw = {"poses": path.poses}
         region = path.describe()
-    with _options():
-        st = layouts(mech, args.candidates, args.count, wrench=w, methods=args.methods, **kw)
+    st = layouts(mech, args.candidates, args.count, wrench=w, methods=args.methods, **kw)
     if region is not None:
         st.region["description"] = region
     png = None
@@ -446,7 +416,7 @@ def cmd_layouts(args) -> int:
         from ..plots_design import figure_layouts
 
         png = _render(figure_layouts(st), args.plot)
-    written = str(write_atomic(args.plot, png)) if png is not None else None
+    written = _write(files, {"plot": (args.plot, png)})["plot"] if png is not None else None
     if args.json:
         out = st.to_dict()
         out["plot"] = written
