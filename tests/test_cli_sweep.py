@@ -55,6 +55,14 @@ def test_csv_holds_the_rows_of_the_api(spec_and_rows, tmp_path, capsys):
     assert f"wrote {out} (6 rows)" in text and "best by minmax: design" in text
 
 
+def test_csv_on_standard_output(spec_and_rows, capsys):
+    spec, res = spec_and_rows
+    assert main(["sweep", str(spec), "--workers", "0", "--out", "-"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == res.to_csv()
+    assert "6 designs: 3 fine, 3 failed" in captured.err and "wrote" not in captured.err
+
+
 def test_parquet(spec_and_rows, tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     spec, res = spec_and_rows
@@ -90,9 +98,10 @@ def test_arg_fixes_an_argument_of_every_design(tmp_path, capsys):
 @pytest.mark.parametrize(
     "extra, fragment",
     [
-        (["--out", "x.txt"], "--out x.txt: unknown file kind '.txt' (valid: .csv, .parquet)"),
-        (["--out", "nofolder/x.csv"], "folder 'nofolder' does not exist"),
-        (["--scheduler", "tcp://a:1", "--workers", "2"], "--workers is for a local cluster"),
+        (["--out", "x.txt"], "x.txt: --out: unknown file kind '.txt' (valid: .csv, .parquet"),
+        (["--out", "nofolder/x.csv"], "--out: folder 'nofolder' does not exist"),
+        (["--out", "-", "--json"], "--out: standard output carries the JSON"),
+        (["--scheduler", "tcp://a:1", "--workers", "2"], "--workers: is for a local cluster"),
         (["--workers", "-1"], "--workers: expected a number of worker processes >= 0"),
         (["--arg", "l1=0.2"], "--arg: 'l1' is a swept parameter"),
         (["--arg", "q=0.2"], "--arg: unknown xacro argument 'q'"),
@@ -165,7 +174,7 @@ def test_sigterm_writes_the_rows_finished(spec_and_rows, tmp_path, monkeypatch, 
 
     monkeypatch.setattr(ProgressBar, "__call__", call)
     out = tmp_path / "part.csv"
-    assert main(["sweep", str(spec), "--workers", "0", "--out", str(out), "--json"]) == 130
+    assert main(["sweep", str(spec), "--workers", "0", "--out", str(out), "--json"]) == 143
     rows = list(csv.DictReader(out.open()))
     assert [int(r["design"]) for r in rows] == [0, 1, 2]
     assert out.read_text().splitlines()[1:] == res.to_csv().splitlines()[1:4]
@@ -208,7 +217,7 @@ def test_a_real_signal_to_the_process_group(tmp_path, sig):
     time.sleep(1.0)  # some designs done
     os.killpg(proc.pid, sig)
     stdout, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == (130 if sig == signal.SIGINT else 143), stderr
     assert "Traceback" not in stderr
     n = int(stderr.split("interrupted: ")[1].split(" of ")[0])
     assert stderr.endswith(f"interrupted: {n} of 400 designs finished; wrote them to {out}\n")

@@ -71,12 +71,19 @@ def test_profiles_png(study2, study3, tmp_path):
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "minimum-norm" in legend and "min-max" in legend
     assert not any(t == "non-redundant" for t in legend)  # Fig. 5(a) leaves it out
-    # all methods when asked; three actuators: the empty slot's column gets the x axis
+    # all methods when asked; three actuators: three panels, no empty one, the third one
+    # spanning the bottom row; tick labels on every panel (A1 too)
     fig = plots.figure_profiles(study3, methods=list(study3.defined))
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "non-redundant" in legend
-    vis = [a for a in fig.axes if a.get_visible()]
-    assert len(vis) == 3 and vis[1].get_xlabel() == "angle on the circle [deg]"
+    assert len(fig.axes) == 3 and all(a.get_visible() for a in fig.axes)
+    assert [a.get_xlabel() for a in fig.axes] == ["", "", "angle on the circle [deg]"]
+    plots.render_figure(fig)  # draws the tick labels
+    for ax in fig.axes:
+        shown = [t.get_text() for t in ax.get_xticklabels() if t.get_visible()]
+        assert any(shown), ax.get_title()
+    top_left, top_right, bottom = (a.get_position() for a in fig.axes)
+    assert bottom.x0 <= top_left.x0 + 1e-9 and bottom.x1 >= top_right.x1 - 1e-9
     assert_real_png(plots.plot_profiles(study3, tmp_path / "fig5_3.png"))
     with pytest.raises(InputError):
         plots.figure_profiles(study3, methods=["weighted"])
@@ -144,3 +151,83 @@ def test_unknown_figure_format_is_refused(study3, tmp_path, name):
     with pytest.raises(InputError, match=r"unknown figure format.*\.png, \.pdf, \.svg"):
         plots.plot_peaks(study3.max_abs, tmp_path / name)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_duty_png(study2, tmp_path):
+    mech = pk.load("dual_ur5")
+    path, info = studies.make_path(mech, circle=[0.0, 0.0, 0.05], samples=48, period=2.0)
+    st = studies.run_path(mech, path, [0] * 6, "minnorm,minmax", info=info, gravity=mech.gravity)
+    fig = plots.figure_duty(st, title="dual UR5")
+    axes = fig.get_axes()
+    assert len(axes) == 4
+    labels = [ax.get_ylabel() for ax in axes]
+    assert labels == [
+        "RMS effort [N·m]",
+        "positive work per cycle [J]",
+        "effort [N·m]",
+        "|force| [N]",
+    ]
+    assert axes[2].get_xlabel() == "speed [rad/s]" and axes[3].get_xlabel() == "time [s]"
+    # the legends carry every actuator and loop
+    names = {t.get_text() for t in axes[2].get_legend().get_texts()}
+    assert names == set(mech.actuated)
+    assert {t.get_text() for t in axes[3].get_legend().get_texts()} == {"left_weld", "right_weld"}
+    out = tmp_path / "duty.png"
+    plots.save_figure(fig, out)
+    assert_real_png(out)
+    with pytest.raises(InputError) as e:
+        plots.figure_duty(study2)  # an untimed study has no duty figures
+    assert e.value.key == "study"
+
+
+def _named_texts_inside(fig) -> list[str]:
+    """The titles, axis labels and legend entries that reach outside the figure."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    box = fig.bbox
+    texts = list(fig.texts)
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
+    for legend in fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend()]:
+        texts += list(legend.get_texts())
+    out = []
+    for t in texts:
+        if not t.get_visible() or not t.get_text().strip():
+            continue
+        e = t.get_window_extent(renderer)
+        if e.x0 < box.x0 - 0.5 or e.x1 > box.x1 + 0.5 or e.y0 < box.y0 - 0.5 or e.y1 > box.y1 + 0.5:
+            out.append(t.get_text())
+    return out
+
+
+def test_long_names_are_never_clipped(study3):
+    """A long mechanism name and long actuator names: every title, label and legend entry
+    stays inside the figure, whole (wrapped, not cut)."""
+    import dataclasses
+
+    long = tuple(f"left_arm_actuator_with_a_long_name_{k}" for k in range(3))
+    st = dataclasses.replace(study3, actuated=long)
+    title = "planar 4-RPR with a long descriptive name, as users write them: peak occurs here"
+    k = st.peak_sample["minmax"]
+    prof = studies.c_profile(st.j[k], st.wrench_at(k))
+    figures = [
+        plots.figure_c_profile(prof, actuated=long, title=title + " " + title),
+        plots.figure_profiles(st, title=title + " " + title),
+        plots.figure_peaks(st.max_abs, title=title),
+    ]
+    overflowing = []
+    for fig in figures:
+        overflowing += _named_texts_inside(fig)  # as built, before the fitting
+        plots.render_figure(fig)
+        assert _named_texts_inside(fig) == []
+        titles = list(fig.texts) + [ax.title for ax in fig.axes]
+        words = " ".join(t.get_text() for t in titles).split()
+        for w in ("planar", "4-RPR", "descriptive", "occurs"):
+            assert w in words  # wrapped whole words, nothing cut away
+    assert any(
+        "left_arm_actuator_with_a_long_name_2" in t.get_text()
+        for t in figures[0].legends[0].get_texts()
+    )

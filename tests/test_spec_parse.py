@@ -129,7 +129,39 @@ def test_unknown_top_level_key_fields(tmp_path):
         ({"actuated": None}, "actuated", "missing: the actuated joints"),
         ({"actuated": []}, "actuated", "expected a non-empty list of joint names"),
         ({"actuated": ["A", True]}, "actuated[1]", "expected a name, got True"),
-        ({"end_effector": ["tool"]}, "end_effector", "expected a mapping {frame, task}"),
+        ({"end_effector": "tool"}, "end_effector", "expected a mapping {frame, task} or a list"),
+        ({"end_effector": ["tool"]}, "end_effector[0]", "expected a mapping {frame, task}"),
+        (
+            {"end_effector": [{"frame": "tool", "task": ["x"]}, {"frame": "tool", "task": ["y"]}]},
+            "end_effector[1].frame",
+            "frame 'tool' is listed twice",
+        ),
+        ({"locked": [1]}, "locked", "expected a mapping joint -> value"),
+        ({"locked": {"C": "a"}}, "locked.C", "expected a finite number, got 'a'"),
+        ({"rank_tol": 0.5}, "rank_tol", "expected a relative tolerance in (0, 0.1]"),
+        ({"rank_tol": "big"}, "rank_tol", "expected a finite number"),
+        ({"seed": {"A": 10**400}}, "seed.A", "expected a finite number, got 1000"),
+        ({"seed": {"keyframe": [1]}}, "seed.keyframe", "expected a name"),
+        ({"urdf": []}, "urdf", "expected a file, or a non-empty list of parts"),
+        ({"urdf": [{"prefix": "a_"}]}, "urdf[0]", "missing 'file'"),
+        ({"urdf": [{"file": "2rrr.urdf", "size": 1}]}, "urdf[0].size", "unknown key 'size'"),
+        ({"urdf": [{"file": "nope.urdf"}]}, "urdf[0].file", "no such file"),
+        (
+            {"urdf": [{"file": "package://nopkg/x.urdf"}]},
+            "urdf[0].file",
+            "'package://nopkg/x.urdf' not found",
+        ),
+        (
+            {
+                "urdf": [
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                    {"file": "2rrr.urdf", "prefix": "a_"},
+                ]
+            },
+            "urdf[1].prefix",
+            "prefix 'a_' is used by an earlier part",
+        ),
+        ({"urdf": [{"file": "2rrr.urdf", "xyz": [0, 0]}]}, "urdf[0].xyz", "three numbers"),
         ({"end_effector": {"frame": "tool"}}, "end_effector", "needs both 'frame' and 'task'"),
         (
             {"end_effector": {"frame": "tool", "task": ["x", "x"]}},
@@ -191,3 +223,26 @@ def test_relative_model_file_resolves_beside_the_yaml(tmp_path):
     path = write_2rrr(sub)
     assert load_spec(path).model_file == Path(sub / "2rrr.urdf")
     assert pk.load(path).n_actuated == len(BASE["actuated"])
+
+
+@pytest.mark.parametrize(
+    "value,key,detail",
+    [
+        ([0, -9.81], "gravity", "expected three numbers"),
+        ("down", "gravity", "expected three numbers"),
+        ([0, "g", 0], "gravity[1]", "expected a finite number, got 'g'"),
+    ],
+)
+def test_gravity_errors_name_the_key_and_its_line(tmp_path, value, key, detail):
+    e = _parse_fails(tmp_path, gravity=value)
+    assert e.key == key and detail in e.detail and e.line is not None
+
+
+def test_gravity_key(tmp_path):
+    assert "gravity" in TOP_KEYS
+    spec = load_spec(write_2rrr(tmp_path, gravity=[0.0, -9.81, 0.0]))
+    assert spec.gravity == (0.0, -9.81, 0.0)
+    assert load_spec(write_2rrr(tmp_path)).gravity is None  # the default, [0, 0, -9.81]
+    mech = pk.load(write_2rrr(tmp_path, gravity=[1.0, 0.0, 0.0]))
+    assert list(mech.gravity) == [1.0, 0.0, 0.0]
+    assert list(pk.load(write_2rrr(tmp_path)).gravity) == [0.0, 0.0, -9.81]

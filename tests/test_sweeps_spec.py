@@ -9,7 +9,7 @@ import yaml
 
 import pkmtorque as pk
 from conftest import URDF
-from pkmtorque.errors import InputError, MissingDependency, NameNotFound
+from pkmtorque.errors import InputError, MechanismFileError, MissingDependency
 from pkmtorque.sweeps import SWEEP_KEYS, parse_sweep_spec, plan_sweep, read_sweep_spec
 
 BASE = {
@@ -139,7 +139,7 @@ def test_parse_in_code():
 def test_a_parameter_the_xacro_file_does_not_declare(tmp_path):
     path = write(tmp_path, parameters={"l1": [0.2], "l7": [0.1]})
     err = fails(
-        path, "unknown xacro argument 'l7'", key="parameters.l7", plan=True, exc=NameNotFound
+        path, "unknown xacro argument 'l7'", key="parameters.l7", plan=True, exc=MechanismFileError
     )
     assert err.valid == ["l1", "l2", "l3", "l4", "l5", "b"]
     assert err.location == f"{path}:{line_of(path, 'l7:')}"

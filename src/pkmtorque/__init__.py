@@ -23,6 +23,7 @@ from .errors import (
     MissingDependency,
     NameNotFound,
     PkmError,
+    PkmWarning,
     ShapeError,
     SingularityError,
 )
@@ -40,6 +41,10 @@ __all__ = [
     "PathResult",
     "distribute",
     "Distribution",
+    "capability",
+    "Capability",
+    "workspace",
+    "WorkspaceMap",
     "PkmError",
     "InputError",
     "MechanismFileError",
@@ -52,6 +57,7 @@ __all__ = [
     "SingularityError",
     "InfeasibleError",
     "sweep",
+    "PkmWarning",
 ]
 
 
@@ -66,4 +72,8 @@ def __getattr__(name):
         from .sweeps import sweep
 
         return sweep
+    if name in ("capability", "Capability", "workspace", "WorkspaceMap"):
+        from . import design
+
+        return getattr(design, name)
     raise AttributeError(f"module 'pkmtorque' has no attribute {name!r}")

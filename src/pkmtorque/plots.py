@@ -6,6 +6,8 @@
   per actuator, one line per method.
 * :func:`figure_peaks`: Fig. 5(b) style: the peak effort of every method over the path, ours
   beside the paper's when given.
+* :func:`figure_duty`: the duty figures of a timed path (RMS, peak, positive work per
+  actuator and method, effort-speed operating points, loop forces along the path).
 
 Each ``figure_*`` returns a :class:`matplotlib.figure.Figure` (built without pyplot: no global
 state, nothing is ever shown); each ``plot_*`` draws it into a file written whole or not at all
@@ -38,6 +40,7 @@ __all__ = [
     "figure_c_profile",
     "figure_profiles",
     "figure_peaks",
+    "figure_duty",
     "plot_c_profile",
     "plot_profiles",
     "plot_peaks",
@@ -45,6 +48,7 @@ __all__ = [
     "save_figure",
     "render_figure",
     "figure_format",
+    "fit_texts",
     "FIGURE_FORMATS",
 ]
 
@@ -99,6 +103,89 @@ def _new_figure(width: float, height: float) -> Figure:
     return fig
 
 
+def _named_texts(fig: Figure) -> list:
+    """The texts a figure's names live in: titles, axis labels, legend entries, figure texts
+    (not tick labels, which matplotlib lays out itself)."""
+    from matplotlib.legend import Legend
+
+    texts = list(fig.texts)
+    for ax in fig.axes:
+        texts += [ax.title, ax.xaxis.label, ax.yaxis.label]
+    for legend in fig.findobj(Legend):
+        texts += list(legend.get_texts())
+    return texts
+
+
+def _legend(fig: Figure, handles: list, labels: list[str], fontsize: float = 9) -> None:
+    """The figure's legend below the panels, in as many columns (up to 4) as fit its width."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    ncol = max(1, min(len(labels), 4))
+    while True:
+        legend = fig.legend(
+            handles, labels, loc="outside lower center", ncol=ncol, fontsize=fontsize
+        )
+        if ncol == 1:
+            return
+        fig.draw_without_rendering()
+        if legend.get_window_extent(canvas.get_renderer()).width <= fig.bbox.width - 4:
+            return
+        legend.remove()
+        ncol -= 1
+
+
+def fit_texts(fig: Figure, margin: float = 2.0) -> Figure:
+    """Keep every name of a figure inside it: wrap titles, axis labels and legend entries
+    that overflow it (long names are never clipped; legends are laid out in as many columns
+    as fit when they are made).
+
+    Args:
+        fig: the figure (its layout is computed to measure the texts, without rendering).
+        margin: pixels kept free at the figure's edges.
+
+    Returns:
+        The same figure.
+    """
+    import textwrap
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    for _ in range(4):
+        fig.draw_without_rendering()
+        renderer = canvas.get_renderer()
+        box = fig.bbox
+        changed = False
+        for text in _named_texts(fig):
+            label = text.get_text()
+            if not text.get_visible() or not label.strip():
+                continue
+            ext = text.get_window_extent(renderer)
+            over = max(
+                (ext.width / max(box.width - 2 * margin, 1.0))
+                if (ext.x0 < box.x0 + margin - 0.5 or ext.x1 > box.x1 - margin + 0.5)
+                else 0.0,
+                (ext.height / max(box.height - 2 * margin, 1.0))
+                if (ext.y0 < box.y0 + margin - 0.5 or ext.y1 > box.y1 - margin + 0.5)
+                else 0.0,
+            )
+            if over <= 0.0:
+                continue
+            lines = label.splitlines() or [label]
+            longest = max(len(line) for line in lines)
+            width = min(longest - 1, max(10, int(longest / max(over, 1.0) * 0.9)))
+            wrapped = "\n".join(
+                textwrap.fill(line, width, break_on_hyphens=False) for line in lines
+            )
+            if wrapped != label:
+                text.set_text(wrapped)
+                changed = True
+        if not changed:
+            break
+    return fig
+
+
 def figure_format(path: str | os.PathLike, what: str = "figure") -> str:
     """The format a figure file's suffix names (``png``, ``pdf`` or ``svg``).
 
@@ -126,6 +213,7 @@ def render_figure(fig: Figure, fmt: str = "png") -> bytes:
             f"format: unknown figure format '{fmt}' (valid: {', '.join(FIGURE_FORMATS)})"
         )
     FigureCanvasAgg(fig)
+    fit_texts(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=_DPI)
     return buf.getvalue()
@@ -221,7 +309,7 @@ def figure_c_profile(
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize=9)
+    _legend(fig, handles, labels)
     if title:
         fig.suptitle(title)
     return fig
@@ -269,12 +357,9 @@ def figure_profiles(
     ncols = 1 if n == 1 else 2
     nrows = -(-n // ncols)
     fig = _new_figure(10.0, 1.0 + 2.3 * nrows)
-    axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, squeeze=False)).ravel()
+    axes = _panels(fig, n, nrows, ncols)
     x = study.abscissa if study.abscissa is not None else np.arange(study.samples)
     for i, ax in enumerate(axes):
-        if i >= n:
-            ax.set_visible(False)
-            continue
         for k, m in enumerate(methods):
             y = study.tau[m][:, i] * scale
             ax.plot(
@@ -292,14 +377,11 @@ def figure_profiles(
         ax.set_title(f"actuator {study.actuated[i]}", fontsize=10)
         ax.set_ylabel(f"effort [{unit}]")
         ax.grid(True, alpha=0.3)
-    for ax in axes[-ncols:]:
-        if ax.get_visible():
-            ax.set_xlabel(study.abscissa_label)
-    for i in range(n, len(axes)):
-        # the panel above an empty slot is the bottom of its column: give it the x axis
-        if i - ncols >= 0:
-            axes[i - ncols].set_xlabel(study.abscissa_label)
-            axes[i - ncols].xaxis.set_tick_params(labelbottom=True)
+    for ax in axes:
+        # every panel reads on its own: tick labels on each, the axis name on the bottom row
+        ax.xaxis.set_tick_params(labelbottom=True)
+    for ax in axes[(nrows - 1) * ncols :]:
+        ax.set_xlabel(study.abscissa_label)
     handles, labels = axes[0].get_legend_handles_labels()
     from matplotlib.lines import Line2D
 
@@ -308,10 +390,22 @@ def figure_profiles(
     if "nonredundant" in study.tau and "nonredundant" not in methods:
         handles.append(Line2D([], [], ls=""))
         labels.append("(non-redundant left out, as in the paper's Fig. 5(a))")
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 4), fontsize=9)
+    _legend(fig, handles, labels)
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _panels(fig: Figure, n: int, nrows: int, ncols: int) -> list:
+    """n panels on an nrows x ncols grid sharing x; an odd last one spans the whole row (no
+    empty panel)."""
+    grid = fig.add_gridspec(nrows, ncols)
+    axes: list = []
+    for i in range(n):
+        r, c = divmod(i, ncols)
+        spec = grid[r, :] if (i == n - 1 and c == 0 and ncols > 1) else grid[r, c]
+        axes.append(fig.add_subplot(spec, sharex=axes[0] if axes else None))
+    return axes
 
 
 def plot_profiles(study: PathStudy, path: str | os.PathLike, **kwargs: Any) -> Path:
@@ -431,3 +525,77 @@ def plot_peaks(
 ) -> Path:
     """Write :func:`figure_peaks` to a file, format by suffix (whole or not at all)."""
     return save_figure(figure_peaks(max_abs, paper, **kwargs), path)
+
+
+# ---------------------------------------------------------------------------------- duty
+def figure_duty(study: PathStudy, *, title: str = "") -> Figure:
+    """Duty figures of a timed path study, four panels.
+
+    (a) RMS effort per actuator and method (bars), the peak marked above each bar;
+    (b) positive mechanical work per cycle per actuator and method [J];
+    (c) the effort-speed operating points of every actuator along the path (the best
+    method), the plane a motor's torque-speed curve is drawn in;
+    (d) the force each loop's joint transmits along the path (the best method) [N].
+
+    Args:
+        study: a :class:`pkmtorque.studies.PathStudy` run along a timed path.
+        title: the figure's title.
+
+    Raises:
+        InputError: the study has no duty figures (an untimed path).
+    """
+    if not study.duty:
+        from .errors import InputError
+
+        raise InputError("the study has no duty figures: its path has no times", key="study")
+    methods = [m for m in study.defined if m in study.duty]
+    best = study.best() if study.best() in study.duty else methods[0]
+    unit = study.unit
+    speed_unit = {"N·m": "rad/s", "N": "m/s"}.get(unit, "rad/s or m/s")
+    acts = study.actuated
+    fig = _new_figure(12.0, 8.0)
+    (ax_rms, ax_work), (ax_op, ax_loop) = fig.subplots(2, 2)
+    xs = np.arange(len(acts))
+    width = 0.8 / len(methods)
+    for k, m in enumerate(methods):
+        d = study.duty[m]
+        off = (k - (len(methods) - 1) / 2) * width
+        color = _color(m, k)
+        label = f"{_label(m)} (total {d.total_energy:.3g} J)"
+        ax_rms.bar(xs + off, d.rms, width, color=color, edgecolor="black", label=_label(m))
+        ax_rms.plot(xs + off, d.peak, "_", color="black", ms=10, mew=2)
+        ax_work.bar(xs + off, d.energy, width, color=color, edgecolor="black", label=label)
+    ax_rms.plot([], [], "_", color="black", ms=10, mew=2, label="peak |tau|")
+    for ax, ylabel in ((ax_rms, f"RMS effort [{unit}]"), (ax_work, "positive work per cycle [J]")):
+        ax.set_xticks(xs, acts, rotation=45 if len(acts) > 6 else 0, ha="right")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, axis="y", alpha=0.3)
+        ax.legend(fontsize=8)
+    ax_rms.set_title("(a) RMS and peak effort per actuator", fontsize=10)
+    ax_work.set_title("(b) positive mechanical work per actuator", fontsize=10)
+    tau = study.tau[best]
+    speed = study.loads.speed
+    for i, a in enumerate(acts):
+        c = _ACTUATOR_COLORS[i % len(_ACTUATOR_COLORS)]
+        ls = ("-", "--", ":")[(i // len(_ACTUATOR_COLORS)) % 3]
+        ax_op.plot(speed[:, i], tau[:, i], color=c, ls=ls, lw=1.2, label=a)
+    ax_op.axhline(0.0, color="black", lw=0.6)
+    ax_op.axvline(0.0, color="black", lw=0.6)
+    ax_op.set_xlabel(f"speed [{speed_unit}]")
+    ax_op.set_ylabel(f"effort [{unit}]")
+    ax_op.set_title(f"(c) operating points, {_label(best)}", fontsize=10)
+    ax_op.grid(True, alpha=0.3)
+    ax_op.legend(fontsize=7, ncol=2 if len(acts) > 6 else 1)
+    lf = study.loop_forces.get(best)
+    t = study.loads.grid.t
+    if lf is not None:
+        for i, loop in enumerate(lf.loops):
+            ax_loop.plot(t, lf.force_norm[:, i], lw=1.4, label=loop)
+        ax_loop.set_ylabel("|force| [N]")
+        ax_loop.legend(fontsize=7, ncol=2 if len(lf.loops) > 4 else 1)
+    ax_loop.set_xlabel("time [s]")
+    ax_loop.set_title(f"(d) loop forces along the path, {_label(best)}", fontsize=10)
+    ax_loop.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig

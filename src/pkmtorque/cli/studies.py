@@ -15,40 +15,59 @@ PATH is exactly one of ``--circle CX,CY,R``, ``--waypoints "x,y,..;x,y,..;.."`` 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..errors import InfeasibleError, InputError, MissingDependency, PkmError, SingularityError
+from ..errors import InfeasibleError, InputError, MissingDependency
+from ..fileio import OutputFiles
 from .common import (
+    MAX_SAMPLES,
     add_mechanism_args,
+    check_memory,
+    count,
     emit_json,
+    fmt_number,
+    fmt_values,
     format_table,
-    guard_outputs,
     load_mechanism,
     mechanism_inputs,
     methods_help,
+    parse_gravity,
     parse_vector,
-    write_atomic,
+    report_stream,
+    sizing_table,
 )
+from .figures import (
+    DEFAULT_OUTDIR,
+    FIGURES,
+    check_outdir,
+    figure_paths,
+    guard_figures,
+    render_figures,
+    write_all_rendered,
+    write_figures,
+)
+from .loads import add_load_args, loads_text, parse_period, profile_columns, render_duty
 
-__all__ = ["register", "FIGURES", "profiles_csv", "render_figures", "write_figures", "figure_paths"]
+__all__ = [
+    "register",
+    "FIGURES",
+    "profiles_csv",
+    "render_figures",
+    "write_figures",
+    "figure_paths",
+    "path_args",
+    "build_path",
+]
 
-#: the figures ``reproduce`` and ``report`` write, per case: name pattern -> what it is
-FIGURES = {
-    "fig4": "{name}_fig4.png: Fig. 4 style, tau_i(c) lines and the optimal vertex at the "
-    "sample where the min-max peak occurs (r = 1 only)",
-    "fig5": "{name}_fig5.png: Fig. 5 style, every actuator's effort along the path",
-    "peaks": "{name}_peaks.png: peak effort per method (beside the paper's, for reproduce)",
-}
-DEFAULT_OUTDIR = "pkmtorque-figures"
+#: what ``-`` as an output file means
+STDOUT = "-"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    figs = "; ".join(v.split(":")[0] for v in FIGURES.values())
+    figs = "; ".join(v.split(":")[0] for k, v in FIGURES.items() if k != "duty")
     p = sub.add_parser(
         "trajectory",
         help="peak actuator efforts along a path, per method",
@@ -56,12 +75,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "every method, and print the peak |tau| of each.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
+    add_load_args(p)  # --period, --gravity
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--out-csv",
         metavar="OUT",
-        help="write the profiles: sample, pose coordinates, tau_<method>_<actuator>",
+        help="write the profiles: sample, pose coordinates, tau_<method>_<actuator> "
+        "('-': standard output, the report then goes to stderr)",
     )
     p.add_argument(
         "--plot",
@@ -103,10 +124,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "report",
         help="tables and figures of a path study, any mechanism",
         description="The tables and figures of reproduce for any mechanism and "
-        f"path (no paper column), in SI units (N·m or N): {figs}, NAME the file's stem.",
+        f"path (no paper column), in SI units (N·m or N): {figs}, and on a timed path "
+        "NAME_duty.png (duty figures, loop forces); NAME the file's stem.",
     )
     add_mechanism_args(p)
-    _path_args(p)
+    path_args(p)
+    add_load_args(p)  # --period, --gravity
     p.add_argument(
         "--outdir",
         default=DEFAULT_OUTDIR,
@@ -117,7 +140,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_report)
 
 
-def _path_args(p: argparse.ArgumentParser) -> None:
+def path_args(p: argparse.ArgumentParser) -> None:
     """The path options of trajectory and report, and the methods to run along the path."""
     p.add_argument(
         "--circle",
@@ -135,9 +158,9 @@ def _path_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--samples",
-        type=int,
+        type=count(1, MAX_SAMPLES),
         default=None,
-        help="samples of a circle (default 360) or polyline (default 200)",
+        help=f"samples of a circle (default 360) or polyline (default 200), at most {MAX_SAMPLES}",
     )
     p.add_argument(
         "--hold",
@@ -162,43 +185,6 @@ def _path_args(p: argparse.ArgumentParser) -> None:
 
 
 # ---------------------------------------------------------------------------------- helpers
-#: the library's parameter names -> the options they come from on the command line
-_OPTION_NAMES = {
-    "points": "--waypoints",
-    "waypoints": "--waypoints",
-    "circle": "--circle",
-    "center": "--circle: centre",
-    "radius": "--circle: radius",
-    "samples": "--samples",
-    "methods": "--methods",
-    "method": "--method",
-    "hold": "--hold",
-}
-
-
-@contextlib.contextmanager
-def option_names(method_option: str = "--methods") -> Iterator[None]:
-    """Restate the library's errors with the command-line options they come from.
-
-    ``points: ...`` becomes ``--waypoints: ...``, ``use method='minmax'`` becomes
-    ``use --methods minmax`` (or ``method_option``), and so on; the error keeps its class.
-    """
-    try:
-        yield
-    except PkmError as exc:
-        msg = str(exc)
-        head, sep, rest = msg.partition(": ")
-        if sep and head in _OPTION_NAMES:
-            name = _OPTION_NAMES[head]
-            if head in ("methods", "method"):
-                name = method_option
-            msg = f"{name}: {rest}"
-        msg = msg.replace("use method='minmax'", f"use {method_option} minmax")
-        msg = msg.replace("do not give samples", "do not give --samples")
-        exc.args = (msg,)
-        raise
-
-
 def _check_cells(text: str, what: str, sep: str = ",") -> None:
     """No empty value between separators (parse_vector would drop it)."""
     cells = str(text).split(sep)
@@ -207,7 +193,7 @@ def _check_cells(text: str, what: str, sep: str = ",") -> None:
             raise InputError(f"{what} '{text}': value {k + 1} of {len(cells)} is empty")
 
 
-def _build_path(mech, args):
+def build_path(mech, args):
     from ..studies import make_path
 
     given = [f"--{k}" for k in ("circle", "waypoints", "csv") if getattr(args, k) is not None]
@@ -241,72 +227,52 @@ def _build_path(mech, args):
     else:
         csv = args.csv
     hold = [h for item in (args.hold or []) for h in item.split(",") if h.strip()]
-    with option_names():
-        return make_path(
-            mech, circle=circle, waypoints=waypoints, csv=csv, samples=args.samples, hold=hold
-        )
+    period = parse_period(getattr(args, "period", None))  # (trajectory and report only)
+    return make_path(
+        mech,
+        circle=circle,
+        waypoints=waypoints,
+        csv=csv,
+        samples=args.samples,
+        hold=hold,
+        period=period,
+    )
 
 
-def _check_output(path: str | None, what: str) -> None:
-    """Fail before the work, not after it: the folder must exist."""
-    if path is None:
-        return
-    if str(path).strip() == "":
-        raise InputError(f"{what}: empty file name")
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{what} {path}: folder '{folder}' does not exist")
-    if p.is_dir():
-        raise InputError(f"{what} {path}: is a folder, not a file name")
+def _held_note(path_info: dict, args) -> str:
+    """Which coordinates the path holds at the seed's values (not set by --hold): said, not
+    done silently."""
+    given = {h.split("=", 1)[0].strip() for item in (args.hold or []) for h in item.split(",")}
+    moves_all = path_info.get("kind") == "csv" or (
+        path_info.get("kind") == "waypoints"
+        and args.waypoints is not None
+        and all(len(r.split(",")) > 2 for r in args.waypoints.split(";"))
+    )
+    if moves_all:
+        return ""
+    held = {t: v for t, v in (path_info.get("hold") or {}).items() if t not in given}
+    if not held:
+        return ""
+    names = ", ".join(held)
+    return (
+        f"{names} held at the seed configuration's "
+        f"value{'s' if len(held) > 1 else ''} ({fmt_values(list(held), list(held.values()))}); "
+        "choose with --hold NAME=VALUE"
+    )
 
 
-def _check_outdir(text: str) -> Path:
-    """Check --outdir before the work; it is created only when the figures are written."""
-    if str(text).strip() == "":
-        raise InputError("--outdir: empty folder name (give a folder, e.g. --outdir figures)")
-    d = Path(text)
-    if d.exists() and not d.is_dir():
-        raise InputError(f"--outdir {text}: exists and is not a folder")
-    anc = d.absolute()
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir():
-        raise InputError(f"--outdir {text}: cannot create it: '{anc}' is not a folder")
-    return d
-
-
-def _make_outdir(d: Path) -> None:
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--outdir {d}: cannot create it: {exc.strerror or exc}") from None
-
-
-def figure_paths(outdir: Path, name: str) -> dict[str, Path]:
-    """Figure kind -> the file :func:`write_figures` may write for this name."""
-    return {kind: outdir / f"{name}_{kind}.png" for kind in FIGURES}
-
-
-def _guard_figures(inputs: list, outdir: Path, names: list[str]) -> None:
-    outs = {
-        f"--outdir ({f.name})": f for name in names for f in figure_paths(outdir, name).values()
-    }
-    guard_outputs(inputs, outs)
-
-
-def _run(mech, path, info, wrench, methods, progress, label=""):
+def _run(mech, path, info, wrench, methods, progress, label="", gravity=None):
     from ..studies import run_path
 
-    with option_names():
-        return run_path(mech, path, wrench, methods, progress, info=info, label=label)
+    check_memory(mech, len(path), len(methods))
+    kw = {"info": info, "label": label, "gravity": gravity}
+    return run_path(mech, path, wrench, methods, progress, **kw)
 
 
 def _methods(text: str) -> tuple[str, ...]:
     from ..studies import check_methods
 
-    with option_names():
-        return check_methods(text)
+    return check_methods(text)
 
 
 def _raise_if_infeasible(st) -> None:
@@ -324,17 +290,22 @@ def _infeasible(st) -> bool:
 
 
 def profiles_csv(st) -> str:
-    """The ``--out-csv`` text: sample, pose coordinates, tau_<method>_<actuator> [SI].
+    """The ``--out-csv`` text: sample, pose coordinates, tau_<method>_<actuator> [SI], then
+    the columns of :func:`.loads.profile_columns` where computed (t, speeds, powers, the
+    required wrench, loop forces).
 
     Values are written as Python's shortest round-tripping repr (full precision).
     """
     methods = st.defined
     header = ["sample", *st.task] + [f"tau_{m}_{a}" for m in methods for a in st.actuated]
+    names, cols = profile_columns(st)  # t, speeds, required wrench, loop forces
+    header += names
     lines = [",".join(header)]
     for k in range(st.samples):
         row = [str(k)] + [repr(float(v)) for v in st.poses[k]]
         for m in methods:
             row += [repr(float(v)) for v in st.tau[m][k]]
+        row += [repr(float(c[k])) for c in cols]
         lines.append(",".join(row))
     return "\n".join(lines) + "\n"
 
@@ -342,7 +313,9 @@ def profiles_csv(st) -> str:
 def _fmt_wrench(st) -> str:
     units = {"f": "N", "m": "N·m"}
     w = st.wrench if st.wrench.ndim == 1 else st.wrench[0]
-    return ", ".join(f"{c} = {v:g} {units[c[0]]}" for c, v in zip(st.wrench_components, w))
+    return ", ".join(
+        f"{c} = {fmt_number(v)} {units[c[0]]}" for c, v in zip(st.wrench_components, w)
+    )
 
 
 def _label(method: str) -> str:
@@ -391,169 +364,102 @@ def _method_table(st, scale: float, unit: str, paper=None, rates=None, paper_rat
     return text
 
 
-def render_figures(
-    st,
-    name: str,
-    title: str,
-    scale: float,
-    unit: str,
-    paper=None,
-    rates=None,
-    paper_rates=None,
-) -> tuple[dict[str, tuple[str, bytes]], list[str]]:
-    """Render a study's figures (:data:`FIGURES`) in memory, PNG.
-
-    Returns:
-        Figure kind -> (file name, PNG bytes), and notes on the figures skipped.
-    """
-    from .. import plots
-    from ..studies import c_profile
-
-    figs: dict[str, tuple[str, bytes]] = {}
-    notes: list[str] = []
-    best = st.best()
-    k = st.peak_sample[best]
-    if st.redundancy == 1:
-        try:
-            prof = c_profile(st.j[k], st.wrench_at(k))
-        except SingularityError as exc:
-            notes.append(f"{name}_fig4.png skipped: {exc}")
-        else:
-            pose = ", ".join(f"{t} = {v:.4g}" for t, v in zip(st.task, st.poses[k]))
-            fig = plots.figure_c_profile(
-                prof,
-                actuated=st.actuated,
-                scale=scale,
-                unit=unit,
-                title=f"{title}: null-space coefficient at sample {k} "
-                f"({pose}), where the {best} peak occurs",
-            )
-            figs["fig4"] = (f"{name}_fig4.png", plots.render_figure(fig))
-    else:
-        notes.append(
-            f"{name}_fig4.png skipped: redundancy r = {st.redundancy}; only r = 1 has "
-            "a scalar null-space coefficient c"
-        )
-    fig = plots.figure_profiles(
-        st, scale=scale, unit=unit, title=f"{title}: actuator efforts along the path"
-    )
-    figs["fig5"] = (f"{name}_fig5.png", plots.render_figure(fig))
-    fig = plots.figure_peaks(
-        st.max_abs,
-        paper,
-        scale=scale,
-        unit=unit,
-        rates=rates,
-        paper_rates=paper_rates,
-        title=f"{title}: peak effort over the path",
-    )
-    figs["peaks"] = (f"{name}_peaks.png", plots.render_figure(fig))
-    return figs, notes
-
-
-def _write_rendered(outdir: Path, figs: dict[str, tuple[str, bytes]]) -> dict[str, str]:
-    _make_outdir(outdir)
-    return {kind: str(write_atomic(outdir / f, data)) for kind, (f, data) in figs.items()}
-
-
-def write_figures(
-    st,
-    outdir: Path,
-    name: str,
-    title: str,
-    scale: float,
-    unit: str,
-    paper=None,
-    rates=None,
-    paper_rates=None,
-) -> tuple[dict[str, str], list[str]]:
-    """Write a study's figures (:data:`FIGURES`) into ``outdir``, and no other file.
-
-    Every figure is rendered in memory first; ``outdir`` is created (if missing) only then.
-
-    Args:
-        st: the :class:`pkmtorque.studies.PathStudy`.
-        outdir: the folder (created if missing).
-        name: the file name prefix (``2rrr`` -> ``2rrr_fig4.png`` ...).
-        title: the figures' title prefix.
-        scale, unit: display unit of the efforts (1000, ``"N·mm"``).
-        paper, rates, paper_rates: the paper's peaks [unit] and the rates [%], for the bars.
-
-    Returns:
-        Figure kind -> path written, and notes on the figures skipped (Fig. 4 for r != 1).
-    """
-    figs, notes = render_figures(st, name, title, scale, unit, paper, rates, paper_rates)
-    return _write_rendered(Path(outdir), figs), notes
-
-
 # ---------------------------------------------------------------------------------- commands
-def cmd_trajectory(args) -> int:
-    from ..progress import make_progress
-
-    methods = _methods(args.methods)
-    mech = load_mechanism(args)
-    outs = {"--out-csv": args.out_csv, "--plot": args.plot, "--html": args.html}
-    guard_outputs(mechanism_inputs(mech) + [args.csv], outs)
-    for what, path in outs.items():
-        _check_output(path, what)
+def _claim_trajectory_outputs(out: OutputFiles, args) -> None:
+    """Every output of ``trajectory``, checked before the work."""
+    if args.json and STDOUT in (args.out_csv, args.plot, args.html):
+        raise InputError(
+            "standard output carries the JSON (--json): give a file name", key=_stdout_option(args)
+        )
+    for option, path in (("--out-csv", args.out_csv), ("--plot", args.plot), ("--html", args.html)):
+        if path == STDOUT and option != "--out-csv":
+            raise InputError(f"'{STDOUT}' (standard output) is for --out-csv only", key=option)
+        out.claim(path, option)
     if args.plot:
         from ..plots import figure_format
 
         figure_format(args.plot, "--plot")
-    if args.html:
-        try:
-            from ..viz import export_trajectory_html
-        except ImportError as exc:
-            raise MissingDependency(
-                f"--html needs the 3D viewer (pkmtorque.viz with meshcat: "
-                f"pip install meshcat): {exc}"
-            ) from None
-    w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
-    with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
-    outputs: dict[str, str] = {}
-    if not _infeasible(st):
-        # everything rendered in memory first; then the files, each whole or not at all
-        csv_text = profiles_csv(st) if args.out_csv else None
-        plot_bytes = None
-        if args.plot:
-            from .. import plots
 
-            fig = plots.figure_profiles(
-                st, methods=list(st.defined), title=f"{st.name}: actuator efforts along the path"
-            )
-            plot_bytes = plots.render_figure(fig, plots.figure_format(args.plot, "--plot"))
+
+def _stdout_option(args) -> str:
+    for option, path in (("--out-csv", args.out_csv), ("--plot", args.plot), ("--html", args.html)):
+        if path == STDOUT:
+            return option
+    return "--out-csv"
+
+
+def cmd_trajectory(args) -> int:
+    methods = _methods(args.methods)
+    mech = load_mechanism(args)
+    bar = args.progress_bar
+    with OutputFiles(inputs=mechanism_inputs(mech) + [args.csv]) as out:
+        _claim_trajectory_outputs(out, args)
         if args.html:
-            best = st.best()
-            outputs["html"] = str(export_trajectory_html(mech, st.q, st.tau[best], w, args.html))
-        if csv_text is not None:
-            outputs["csv"] = str(write_atomic(args.out_csv, csv_text))
-        if plot_bytes is not None:
-            outputs["plot"] = str(write_atomic(args.plot, plot_bytes))
-    out = st.to_dict()
-    out["outputs"] = outputs
+            try:
+                from ..viz import export_trajectory_html
+            except ImportError as exc:
+                raise MissingDependency(
+                    f"--html needs the 3D viewer (pkmtorque.viz with meshcat: "
+                    f"pip install meshcat): {exc}"
+                ) from None
+        w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
+        gravity = parse_gravity(mech, args.gravity)
+        path, info = build_path(mech, args)
+        st = _run(mech, path, info, w, methods, bar, gravity=gravity)
+        outputs: dict[str, str] = {}
+        if not _infeasible(st):
+            # everything staged in temporary files first; then every rename, or none
+            if args.out_csv:
+                out.stage(args.out_csv, profiles_csv(st))
+            if args.plot:
+                from .. import plots
+
+                bar("figure", 0, 1)
+                fig = plots.figure_profiles(
+                    st,
+                    methods=list(st.defined),
+                    title=f"{st.name}: actuator efforts along the path",
+                )
+                out.stage(args.plot, plots.render_figure(fig, plots.figure_format(args.plot)))
+                bar("figure", 1, 1)
+            if args.html:
+                best = st.best()
+                bar("3D page", 0, 1)
+                export_trajectory_html(mech, st.q, st.tau[best], w, out.staging_path(args.html))
+                bar("3D page", 1, 1)
+            bar.stop()
+            written = out.commit()
+            names = {"--out-csv": "csv", "--plot": "plot", "--html": "html"}
+            outputs = {names[k]: v for k, v in written.items()}
+    report = st.to_dict()
+    report["outputs"] = outputs
     if args.json:
-        emit_json(out)
+        emit_json(report)
     else:
-        print(f"{st.name}: {path.describe()}")
-        print(f"wrench {_fmt_wrench(st)}")
-        print(_method_table(st, 1.0, st.unit))
+        stream = report_stream(out)
+        print(f"{st.name}: {path.describe()}", file=stream)
+        note = _held_note(info, args)
+        if note:
+            print(note, file=stream)
+        print(f"wrench {_fmt_wrench(st)}", file=stream)
+        print(_method_table(st, 1.0, st.unit), file=stream)
+        if st.dynamic or st.loop_forces:
+            print(loads_text(st), file=stream)
         for kind, f in outputs.items():
-            print(f"wrote {kind}: {f}")
+            if f != STDOUT:
+                print(f"wrote {kind}: {f}", file=stream)
     sys.stdout.flush()
     _raise_if_infeasible(st)
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from ..progress import make_progress
     from ..spec.bundled import bundled_dir
     from ..studies import CASES, reproduce
 
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     if not cases:
-        raise InputError(f"--cases: give at least one of {', '.join(CASES)}")
+        raise InputError(f"give at least one of {', '.join(CASES)}", key="--cases")
     for c in cases:
         if c not in CASES:
             from ..errors import NameNotFound
@@ -562,23 +468,24 @@ def cmd_reproduce(args) -> int:
     seen = set()
     for c in cases:
         if c in seen:
-            raise InputError(f"--cases: '{c}' is given twice")
+            raise InputError(f"'{c}' is given twice", key="--cases")
         seen.add(c)
-    outdir = _check_outdir(args.outdir)
+    outdir = check_outdir(args.outdir)
     inputs = [bundled_dir() / f"{c}.{ext}" for c in cases for ext in ("yaml", "urdf")]
-    _guard_figures(inputs, outdir, cases)
+    guard_figures(inputs, outdir, cases)
     t0 = time.perf_counter()
-    with make_progress(args.json) as bar:
-        results = reproduce(cases, bar)
-        rendered, notes = [], []
-        for r in results:
-            figs, nts = render_figures(
-                r.study, r.key, r.name, r.scale, r.unit, r.paper, r.rates, r.paper_rates
-            )
-            rendered.append(figs)
-            notes += nts
-            bar("figures", len(rendered), len(results))
-    figures = [_write_rendered(outdir, figs) for figs in rendered]
+    bar = args.progress_bar
+    results = reproduce(cases, bar)
+    rendered, notes = [], []
+    for r in results:
+        figs, nts = render_figures(
+            r.study, r.key, r.name, r.scale, r.unit, r.paper, r.rates, r.paper_rates
+        )
+        rendered.append(figs)
+        notes += nts
+        bar("figures", len(rendered), len(results))
+    bar.stop()
+    figures = write_all_rendered(outdir, rendered, inputs)
     seconds = time.perf_counter() - t0
     if args.json:
         out = results.to_json()
@@ -610,17 +517,17 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from ..progress import make_progress
-
     methods = _methods(args.methods)
     mech = load_mechanism(args)
-    outdir = _check_outdir(args.outdir)
+    outdir = check_outdir(args.outdir)
     name = Path(str(args.mech)).stem
-    _guard_figures(mechanism_inputs(mech) + [args.csv], outdir, [name])
+    inputs = mechanism_inputs(mech) + [args.csv]
+    guard_figures(inputs, outdir, [name])
     w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
-    path, info = _build_path(mech, args)
-    with make_progress(args.json) as bar:
-        st = _run(mech, path, info, w, methods, bar)
+    gravity = parse_gravity(mech, args.gravity)
+    path, info = build_path(mech, args)
+    bar = args.progress_bar
+    st = _run(mech, path, info, w, methods, bar, gravity=gravity)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
     scale, unit = 1.0, st.unit
     ref = st.best()
@@ -628,10 +535,18 @@ def cmd_report(args) -> int:
     written: dict[str, str] = {}
     notes: list[str] = []
     if not _infeasible(st):
+        bar("figures", 0, 1)
         figs, notes = render_figures(st, name, st.name, scale, unit, rates=rates)
-        written = _write_rendered(outdir, figs)
+        figs.update(render_duty(st, name, st.name))
+        bar("figures", 1, 1)
+        bar.stop()
+        written = write_all_rendered(outdir, [figs], inputs)[0]
+    from ..design.sizing import sizing_from_efforts
+
+    sizing = sizing_from_efforts(st.tau, st.actuated, st.max_abs.get("minmax"), skipped=st.skipped)
     out = st.to_dict()
     out.update(
+        sizing=sizing.to_dict(),
         rates=rates,
         rate_reference=ref,
         figures=written,
@@ -642,8 +557,15 @@ def cmd_report(args) -> int:
         emit_json(out)
     else:
         print(f"{st.name}: {path.describe()}")
+        note = _held_note(info, args)
+        if note:
+            print(note)
         print(f"wrench {_fmt_wrench(st)}; rates in % of {_label(ref)}")
         print(_method_table(st, scale, unit, rates=rates))
+        if st.dynamic or st.loop_forces:
+            print(loads_text(st))
+        print()
+        print(sizing_table(sizing, unit, "path"))
         if written:
             print("figures: " + ", ".join(written.values()))
         for n in notes:

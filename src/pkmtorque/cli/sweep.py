@@ -4,8 +4,9 @@ The sweep file (:mod:`pkmtorque.sweeps.spec`) names the mechanism, its swept xac
 and the question every design is asked; the designs run on a local Dask cluster of
 ``--workers`` processes (default the CPU count; 0: serially, without Dask) or on an existing
 cluster (``--scheduler tcp://HOST:PORT``). One row per design goes to ``--out`` (``.csv`` or
-``.parquet``), written whole at the end; an interrupted sweep (Ctrl-C, SIGTERM) writes the
-rows it finished and says so (exit 130).
+``.parquet``; ``-``: CSV on standard output, the report then on stderr), written whole at the
+end; an interrupted sweep (Ctrl-C, SIGTERM) writes the rows it finished and says so (exit 130,
+143 for SIGTERM).
 """
 
 from __future__ import annotations
@@ -19,23 +20,14 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, MissingDependency, PkmError
-from .common import (
-    add_arg_option,
-    arg_option,
-    emit_json,
-    format_table,
-    guard_outputs,
-    write_atomic,
-    xacro_args,
-)
+from ..errors import InputError, MissingDependency
+from ..fileio import STDOUT, OutputFiles
+from .common import add_arg_option, check_input, emit_json, format_table, report_stream, xacro_args
 
 __all__ = ["register", "cmd_sweep"]
 
 #: rows printed in full up to this many; beyond, the best ones
 SHOWN_ROWS = 20
-#: the library's parameter names -> the options they come from
-_OPTIONS = {"client": "--scheduler", "workers": "--workers", "out": "--out"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,7 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--out",
         metavar="FILE",
-        help="write the rows: FILE.csv or FILE.parquet (written whole at the end)",
+        help="write the rows: FILE.csv or FILE.parquet, or - for CSV on standard output "
+        "(written whole at the end; an interrupted sweep writes the rows it finished)",
     )
     p.add_argument(
         "--scheduler",
@@ -71,55 +64,54 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_sweep)
 
 
-@contextlib.contextmanager
-def _options() -> Iterator[None]:
-    """Library errors about ``client``, ``workers``, ``out``, ``args`` named as options."""
-    try:
-        with arg_option():
+class _Stop:
+    """Which signal stopped the sweep (SIGTERM is turned into a KeyboardInterrupt while the
+    designs run, so that the library keeps the rows finished, as for Ctrl-C)."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+
+    @contextlib.contextmanager
+    def sigterm_as_interrupt(self) -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
             yield
-    except PkmError as exc:
-        if exc.key in _OPTIONS:
-            raise exc.restated(key=_OPTIONS[exc.key]) from None
-        raise
+            return
+
+        def stop(signum, frame):
+            self.signal = signum
+            raise KeyboardInterrupt
+
+        old = signal.signal(signal.SIGTERM, stop)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGTERM, old)
+
+    @property
+    def exit_code(self) -> int:
+        return 143 if self.signal == signal.SIGTERM else 130
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM stops the sweep as Ctrl-C does (its finished rows are written)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def stop(signum, frame):
-        raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGTERM, stop)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
-def _check_out(out: str | None) -> str | None:
-    """The suffix of ``--out`` (checked before any work), or ``None``."""
+def _out_kind(out: str | None, json_output: bool) -> str | None:
+    """The kind of ``--out`` (checked before any work): ``.csv``, ``.parquet``, or ``None``."""
     from ..sweeps import OUTPUT_SUFFIXES
 
     if out is None:
         return None
-    p = Path(out)
-    if str(out).strip() == "":
-        raise InputError("--out: empty file name")
-    suffix = p.suffix.lower()
+    if out == STDOUT:
+        if json_output:
+            raise InputError(
+                "standard output carries the JSON (--json): give a file name", key="--out"
+            )
+        return ".csv"
+    suffix = Path(out).suffix.lower()
     if suffix not in OUTPUT_SUFFIXES:
         raise InputError(
-            f"--out {out}: unknown file kind '{suffix or '(none)'}' "
-            f"(valid: {', '.join(OUTPUT_SUFFIXES)})"
+            f"unknown file kind '{suffix or '(none)'}' (valid: {', '.join(OUTPUT_SUFFIXES)}, "
+            f"or {STDOUT} for CSV on standard output)",
+            key="--out",
+            location=out,
         )
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"--out {out}: folder '{folder}' does not exist")
-    if p.is_dir():
-        raise InputError(f"--out {out}: is a folder, not a file name")
     if suffix == ".parquet":
         try:
             import pyarrow  # noqa: F401
@@ -147,75 +139,70 @@ def _cell(value: Any, width: int = 48) -> Any:
     return value
 
 
-def _print(res, outputs: dict[str, str]) -> None:
+def _report(res, written: dict[str, str], stream) -> None:
     info = res.info
-    print(
+    say = lambda text="": print(text, file=stream)  # noqa: E731
+    say(
         f"{res.name}: {res.total} designs of {res.mechanism} "
         f"({info['design_set_description']}), run {info['ran_on']}"
     )
     study = info["study"]
     comps = ", ".join(study["wrench_components"])
-    print(f"{study.get('description', study.get('kind'))}; wrench {comps} = {study['wrench']}")
+    say(f"{study.get('description', study.get('kind'))}; wrench {comps} = {study['wrench']}")
     ranked = res.best()
     shown = res.rows if len(res.rows) <= SHOWN_ROWS else ranked[:10]
     cols = [c for c in res.columns if c not in ("error_type", "error_sample")]
     if shown:
         if len(shown) < len(res.rows):
-            best = "max_abs_minmax" if "minmax" in res.methods else f"max_abs_{res.methods[0]}"
-            print(f"the best 10 of {len(res.rows)} by {best}:")
-        print(format_table([[_cell(r[c]) for c in cols] for r in shown], cols))
+            say(f"the best 10 of {len(res.rows)} by max_abs_{res.best_method}:")
+        say(format_table([[_cell(r[c]) for c in cols] for r in shown], cols))
     fails = res.failures()
     failed = sum(fails.values())
     why = f" ({', '.join(f'{n} {t}' for t, n in fails.items())})" if fails else ""
-    print(f"{len(res.rows)} designs: {len(res.rows) - failed} fine, {failed} failed{why}")
+    say(f"{len(res.rows)} designs: {len(res.rows) - failed} fine, {failed} failed{why}")
     if ranked and ranked[0][f"max_abs_{res.best_method}"] is not None:
         top = ranked[0]
         values = ", ".join(f"{n} = {top[n]}" for n in res.parameters)
         peak = top[f"max_abs_{res.best_method}"]
         unit = info["unit"]
-        print(f"best by {res.best_method}: design {top['design']} ({values}): {peak:.6g} {unit}")
-    for f in outputs.values():
-        print(f"wrote {f} ({len(res.rows)} rows)")
-
-
-def _write(res, out: str | None, suffix: str | None) -> dict[str, str]:
-    if out is None:
-        return {}
-    return {"out": str(write_atomic(out, res.to_bytes(suffix)))}
+        say(f"best by {res.best_method}: design {top['design']} ({values}): {peak:.6g} {unit}")
+    for f in written.values():
+        if f != STDOUT:
+            say(f"wrote {f} ({len(res.rows)} rows)")
 
 
 def cmd_sweep(args) -> int:
-    from ..progress import ProgressBar
     from ..sweeps import SweepInterrupted, plan_sweep, read_sweep_spec, sweep
 
     if args.scheduler is not None and args.workers is not None:
-        raise InputError("--workers is for a local cluster: give --scheduler or --workers")
+        raise InputError("is for a local cluster: give --scheduler or --workers", key="--workers")
     if args.scheduler is not None and not str(args.scheduler).strip():
-        raise InputError("--scheduler: empty address (e.g. tcp://127.0.0.1:8786)")
-    suffix = _check_out(args.out)
+        raise InputError("empty address (e.g. tcp://127.0.0.1:8786)", key="--scheduler")
+    check_input(args.spec, "SPEC")
+    kind = _out_kind(args.out, args.json)
     fixed = xacro_args(args)
-    spec = read_sweep_spec(args.spec)
-    with _options():
-        plan = plan_sweep(spec, fixed)
-    guard_outputs(_inputs(plan), {"--out": args.out})
-    bar = ProgressBar(enabled=False if args.json else None, unit="design")
-    try:
-        with bar, _sigterm_as_interrupt(), _options():
-            res = sweep(plan, args.scheduler, workers=args.workers, progress=bar)
-    except SweepInterrupted as stop:
-        res = stop.result
-        outputs = _write(res, args.out, suffix)
-        if args.json:
-            emit_json({**res.to_dict(), "interrupted": True, "outputs": outputs})
-        where = f"; wrote them to {outputs['out']}" if outputs else ""
-        print(
-            f"interrupted: {len(res)} of {res.total} designs finished{where}",
-            file=sys.stderr,
-        )
-        return 130
-    outputs = _write(res, args.out, suffix)
+    plan = plan_sweep(read_sweep_spec(args.spec), fixed)
+    bar, stop = args.progress_bar, _Stop()
+    with OutputFiles(inputs=_inputs(plan)) as out:
+        out.claim(args.out, "--out")
+        try:
+            with stop.sigterm_as_interrupt():
+                res = sweep(plan, args.scheduler, workers=args.workers, progress=bar)
+        except SweepInterrupted as exc:
+            res = exc.result
+        bar.stop()
+        if args.out is not None:
+            out.stage(args.out, res.to_bytes(kind))
+        written = out.commit()
+    interrupted = not res.complete
     if args.json:
-        emit_json({**res.to_dict(), "interrupted": False, "outputs": outputs})
-    else:
-        _print(res, outputs)
+        emit_json({**res.to_dict(), "interrupted": interrupted, "outputs": written})
+    elif not interrupted:
+        _report(res, written, report_stream(out))
+    if interrupted:
+        where = (
+            f"; wrote them to {written['--out']}" if written.get("--out", STDOUT) != STDOUT else ""
+        )
+        print(f"interrupted: {len(res)} of {res.total} designs finished{where}", file=sys.stderr)
+        return stop.exit_code
     return 0

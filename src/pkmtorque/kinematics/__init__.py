@@ -10,10 +10,10 @@
 
 from __future__ import annotations
 
-from .batch import BatchKinematics
+from .batch import BatchKinematics, agrees_with_pinocchio
 from .continuation import assemble, check_targets, continue_to, fk, ik
 from .newton import NewtonResult, min_norm_step, newton
-from .path import PathResult, ik_path, track
+from .path import PathResult, ik_path, track, working_modes
 from .system import KinematicSystem
 
 __all__ = [
@@ -23,8 +23,10 @@ __all__ = [
     "ik_path",
     "track",
     "PathResult",
+    "working_modes",
     "KinematicSystem",
     "BatchKinematics",
+    "agrees_with_pinocchio",
     "newton",
     "NewtonResult",
     "min_norm_step",

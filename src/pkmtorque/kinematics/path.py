@@ -32,15 +32,26 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..actuation import Actuation, singularity_error
-from ..errors import KinematicsError, SingularityError
+from ..dynamics import check_times, timed_derivatives
+from ..errors import InputError, KinematicsError, SingularityError
 from . import continuation, singular
+from .batch import agrees_with_pinocchio
 from .continuation import check_targets, start_configuration
 from .system import KinematicSystem
 
 if TYPE_CHECKING:  # annotations only: no import at run time
     from ..mechanism import Mechanism
 
-__all__ = ["PathResult", "ik_path", "track", "levels", "BATCH_MIN_SAMPLES", "FIRST_LEVEL", "REFINE"]
+__all__ = [
+    "PathResult",
+    "ik_path",
+    "track",
+    "levels",
+    "working_modes",
+    "BATCH_MIN_SAMPLES",
+    "FIRST_LEVEL",
+    "REFINE",
+]
 
 #: the batched route runs on paths of at least this many samples (by default)
 BATCH_MIN_SAMPLES = 30
@@ -62,6 +73,11 @@ class PathResult:
             order; a sample that lands on one is flagged in ``actuation.singular`` instead.
         near_singular: indices of the samples whose ``sigma_min`` is below
             :data:`~.singular.NEAR_FRACTION` of its largest value along the path.
+        t: (N,) times [s] of a timed path (``track(..., times=t)``), else ``None``.
+        v: (N, nv) loop-consistent velocities along a timed path, else ``None``.
+        a: (N, nv) loop-consistent accelerations along a timed path, else ``None``.
+        period: the period [s] of a periodic timed path, else ``None`` (see
+            :func:`pkmtorque.dynamics.timed_derivatives`).
     """
 
     q: np.ndarray
@@ -69,6 +85,10 @@ class PathResult:
     actuation: Actuation
     crossings: tuple[singular.Crossing, ...] = ()
     near_singular: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    t: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    period: float | None = None
 
     @property
     def j(self) -> np.ndarray:
@@ -174,6 +194,8 @@ def track(
     *,
     batched: bool | None = None,
     progress: Callable[[int, int], None] | None = None,
+    times: Any = None,
+    period: float | None = None,
 ) -> PathResult:
     """Path IK and the actuation matrix at every sample.
 
@@ -189,8 +211,15 @@ def track(
         q0: start configuration (default: the seed); the first pose is reached from it.
         batched: force (True) or forbid (False) the batched route; default: automatic.
         progress: called as ``progress(solved, total)`` while the path is solved.
+        times: (N,) strictly increasing times [s] of the poses: the result then carries
+            loop-consistent velocities ``v`` and accelerations ``a`` that follow the path's
+            time derivatives (:func:`pkmtorque.dynamics.timed_derivatives`).
+        period: with ``times``, the path's period [s]; default: periodic when the path
+            closes with evenly spaced times; ``0``: open.
     """
     targets = _targets(mech, poses)
+    if times is not None:
+        times = check_times(times, len(targets))  # before the work, not after it
     solved = _batched(mech, targets, q0, progress) if _use_batched(targets, batched) else None
     if solved is None:
         q, jc, je, _ = sequential(mech, targets, q0, collect=True, progress=progress)
@@ -205,6 +234,12 @@ def track(
         singular.near_singular(act),
     )
     mech.check_joint_limits(result.q)
+    if times is not None:
+        timed = timed_derivatives(mech, result.q, times, period, poses=targets)
+        result.q, result.v, result.a = timed.q, timed.v, timed.a
+        result.t, result.period = timed.grid.t, timed.grid.period
+    elif period is not None:
+        raise InputError("a period needs the times of the poses", key="period")
     return result
 
 
@@ -259,7 +294,7 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
     sys0 = KinematicSystem(mech, "ik", target=targets[0])
     _, a0 = sys0(q_c[0])
     sys0.signature(a0)  # (picks the square rows where there are)
-    mode = _modes(mech, sys0, a0[None])  # the working mode (None with idle motions)
+    mode = working_modes(mech, sys0, a0[None])  # the working mode (None with idle motions)
     unwrapped = targets.copy()
     wraps = mech.task_map.wraps
     if wraps.any():
@@ -273,7 +308,7 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
         done.merge(new, *out)
         if progress is not None:
             progress(done.idx.size, n)
-    if not mech.cross_check(done.q, done.jc, done.je, targets):
+    if not agrees_with_pinocchio(mech, done.q, done.jc, done.je, targets):
         return None
     return done.q, done.jc, done.je
 
@@ -312,7 +347,7 @@ def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sy
         qs = bk.integrate(qs, -step)
     else:
         return None
-    if mode is not None and np.any(_modes(mech, sys0, ev.a) != mode):
+    if mode is not None and np.any(working_modes(mech, sys0, ev.a) != mode):
         return None
     corr = np.linalg.norm(bk.difference(guess, qs), axis=1)
     near = np.minimum(
@@ -324,16 +359,15 @@ def _solve_level(mech, bk, targets, dx, done: _Solved, new: np.ndarray, mode, sy
     return qs, ev.a, ev.jc, ev.je
 
 
-def _modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
-    """The working mode of N samples: the sign of the square IK system's determinant (block by
-    block where the structure allows); ``None`` where the system is not square."""
-    rows = mech.system_rows
-    solver = mech.system_solver
+def working_modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np.ndarray | None:
+    """The working modes of N samples, (N, k) signs as :meth:`KinematicSystem.signature`
+    gives them one by one; ``None`` where the system is not square."""
+    rows, solver = mech.system_rows, mech.system_solver
     if solver is not None and solver.square and rows.size == mech.nv:
         return solver.det_signs(a[:, rows])
     if not system.rows.size:
         return None
-    return np.sign(np.linalg.det(a[:, system.rows]))
+    return np.sign(np.linalg.det(a[:, system.rows]))[:, None]
 
 
 def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | None:

@@ -7,6 +7,9 @@
 - :mod:`.gepetto`: Gepetto's ``robot.yaml`` (example-parallel-robots).
 - :mod:`.mjcf`: MJCF with ``<equality>`` loop closures (parsed through Pinocchio).
 - :mod:`.bundled`: the bundled mechanisms and bare names such as ``2rrr``.
+- :mod:`.urdf`: a URDF checked as XML before Pinocchio reads it; :mod:`.compose`: several
+  URDFs composed into one (``urdf:`` as a list of parts), :mod:`.packages`: ``package://``
+  URLs; :mod:`.xmltree`: XML with lines, native parsers' standard error captured.
 - :mod:`.xacro`: a ``urdf:`` that names a xacro file, expanded with its arguments.
 
 :func:`read_any` looks at a file and picks the reader. Nothing here builds a mechanism:
@@ -21,6 +24,7 @@ from typing import Any
 
 from ..errors import InputError, MechanismFileError
 from .bundled import bundled_dir, bundled_names, resolve_path
+from .compose import Composition, compose_urdf
 from .gepetto import parse_gepetto
 from .mjcf import build_mjcf_tree, read_mjcf
 from .parse import load_spec, parse_spec
@@ -31,8 +35,10 @@ from .schema import (
     FrameDecl,
     LoopSpec,
     MechanismSpec,
+    UrdfPart,
     parse_task,
 )
+from .urdf import UrdfTree, read_urdf
 from .xacro import XacroModel, is_xacro
 from .yaml_io import line_map, read_yaml
 
@@ -42,6 +48,7 @@ __all__ = [
     "LoopSpec",
     "FrameDecl",
     "EndEffectorSpec",
+    "UrdfPart",
     "TASK_COORDINATES",
     "LOOP_TYPES",
     "parse_task",
@@ -55,6 +62,10 @@ __all__ = [
     "bundled_dir",
     "bundled_names",
     "resolve_path",
+    "compose_urdf",
+    "Composition",
+    "read_urdf",
+    "UrdfTree",
     "XacroModel",
     "is_xacro",
 ]

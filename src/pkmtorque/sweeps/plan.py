@@ -99,7 +99,7 @@ def _nominal(spec: SweepSpec, fixed: dict[str, Any], overrides: Mapping[str, Any
     try:
         mech = load(spec.mechanism, args=fixed)
     except NameNotFound as exc:
-        if exc.key == "args" and exc.name not in (overrides or {}):
+        if exc.key == "args" and exc.name not in (overrides or {}):  # the sweep file's args:
             raise at.restate(f"args.{exc.name}", exc) from None
         raise
     if mech.spec is None or mech.spec.xacro is None:
@@ -112,8 +112,8 @@ def _nominal(spec: SweepSpec, fixed: dict[str, Any], overrides: Mapping[str, Any
     where = "parameters" if spec.levels is not None else "ranges"
     for name in spec.parameters:
         if name not in declared:
-            key = f"{where}.{name}"
-            raise NameNotFound("xacro argument", name, declared, key=key, location=at.location(key))
+            exc = NameNotFound("xacro argument", name, declared)
+            raise at.restate(f"{where}.{name}", exc)
     mech.require_end_effector()
     return mech
 
@@ -173,7 +173,8 @@ def plan_sweep(
 
     Raises:
         InputError (located in the sweep file where it comes from there): what is wrong for
-            every design alike; NameNotFound for a parameter the xacro file does not declare.
+            every design alike (a parameter the xacro file does not declare: with the
+            declared ones as ``valid``).
         MechanismFileError, AssemblyError, ...: the nominal design cannot be loaded.
         MissingDependency: a grid or layouts without pkmtorque's design tools.
     """

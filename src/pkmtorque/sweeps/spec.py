@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, PkmError, format_choices
+from ..errors import InputError, MechanismFileError, PkmError, format_choices
 from ..spec.xacro import arg_text
 from ..spec.yaml_io import line_map, read_yaml
 
@@ -80,24 +80,34 @@ class Locator:
         self.path = path
         self.lines = dict(lines or {})
 
+    def line_of(self, key: str) -> int | None:
+        """The line of ``key`` (dotted), else of its nearest parent key, else ``None``."""
+        k = key
+        while k:
+            if k in self.lines:
+                return self.lines[k]
+            k = k.rpartition(".")[0] if "." in k else ""
+        return None
+
     def location(self, key: str) -> str | None:
         """``"file:line"`` of ``key`` (or of its parent key), ``"file"``, or ``None``."""
         if self.path is None:
             return None
-        k = key
-        while k:
-            if k in self.lines:
-                return f"{self.path}:{self.lines[k]}"
-            k = k.rpartition(".")[0] if "." in k else ""
-        return str(self.path)
+        line = self.line_of(key)
+        return f"{self.path}:{line}" if line is not None else str(self.path)
 
     def error(self, key: str, detail: str, **fields: Any) -> InputError:
-        """An :class:`InputError` about ``key``, located at its line."""
-        return InputError(detail, key=key, location=self.location(key), **fields)
+        """An error about ``key``: a :class:`MechanismFileError` at its line of the file (its
+        key is the file's, never an option's), an :class:`InputError` for a mapping given
+        in code."""
+        if self.path is None:
+            return InputError(detail, key=key, **fields)
+        return MechanismFileError(self.path, detail, self.line_of(key), key=key, **fields)
 
     def restate(self, key: str, exc: PkmError) -> PkmError:
-        """``exc`` (raised about a parameter of the library) restated at ``key`` here."""
-        return exc.restated(key=key, location=self.location(key))
+        """``exc`` (raised about a parameter of the library) restated at ``key`` here: a
+        :class:`MechanismFileError` at its line (a name's ``valid`` alternatives kept)."""
+        return self.error(key, exc.detail, value=exc.value, valid=exc.valid)
 
 
 @dataclass(frozen=True)
