@@ -172,20 +172,19 @@ def test_a_path_the_mechanism_cannot_take(tmp_path):
     assert err.key.startswith("path.hold") and err.location.startswith(f"{path}:")
 
 
-def test_grids_and_layouts_need_the_design_tools(tmp_path):
-    """Until pkmtorque.design is there, a grid or layouts say so, clearly."""
-    try:
-        import pkmtorque.design  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        pytest.skip("the design tools are installed")
+def test_grids_and_layouts_say_so_without_the_design_tools(tmp_path, monkeypatch):
+    """A pkmtorque without its design tools (pkmtorque.design) refuses grids and layouts
+    clearly, before any work; paths still run."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pkmtorque.design", None)
     for changes in (
         {"path": None, "grid": {"x": [0.05, 0.1, 3], "y": [0.24, 0.26, 3]}},
         {"layouts": {"candidates": ["A", "E", "C", "B", "F"], "count": 4}},
     ):
         with pytest.raises(MissingDependency, match="pkmtorque.design"):
             plan_sweep(write(tmp_path, **changes))
+    assert plan_sweep(write(tmp_path)).study.kind == "path"
 
 
 def test_the_plan_holds_the_nominal_path_and_the_bundle(tmp_path):
