@@ -162,7 +162,7 @@ def test_rank_tol_in_the_file_and_on_the_command_line(tmp_path, capsys):
     assert main(["info", str(path), "--rank-tol", "1e-5", "--json"]) == 0
     assert '"rank_tol": 1e-05' in capsys.readouterr().out
     assert main(["info", "2rrr", "--rank-tol", "2"]) == 2
-    assert "rank_tol" in capsys.readouterr().err
+    assert "--rank-tol: " in capsys.readouterr().err  # the option, named by the CLI
 
 
 def test_seed_on_the_command_line(capsys):
