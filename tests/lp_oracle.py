@@ -60,3 +60,42 @@ def lp_minmax_weighted(j, w, weights, lower=None, upper=None):
     lo = np.full(n, -np.inf) if lower is None else np.broadcast_to(lower, (n,)) / s
     hi = np.full(n, np.inf) if upper is None else np.broadcast_to(upper, (n,)) / s
     return lp_minmax(np.asarray(j, float) * s, w, lo, hi)
+
+
+def qp_min_norm(j, w, t, weights=None, lower=None, upper=None, rel=1e-10):
+    """The minimum 2-norm tau with ``j tau = w``, ``|tau_i| <= t s_i (1 + rel)`` and the bounds:
+    HiGHS's QP solver (through highspy directly) in tau itself, independent of the library's
+    formulation. Returns tau, or None if HiGHS finds no optimum."""
+    import highspy
+
+    j = np.asarray(j, float)
+    m, n = j.shape
+    s = np.ones(n) if weights is None else np.asarray(weights, float)
+    cap = t * s * (1.0 + rel)
+    lo = -cap if lower is None else np.maximum(-cap, np.broadcast_to(lower, (n,)))
+    hi = cap if upper is None else np.minimum(cap, np.broadcast_to(upper, (n,)))
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    for opt in ("primal_feasibility_tolerance", "dual_feasibility_tolerance"):
+        h.setOptionValue(opt, 1e-10)
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = n, m
+    lp.col_cost_ = np.zeros(n)
+    lp.col_lower_, lp.col_upper_ = lo, hi
+    lp.row_lower_ = lp.row_upper_ = np.asarray(w, float)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.arange(0, m * n + 1, m, dtype=np.int32)
+    lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), n)
+    lp.a_matrix_.value_ = np.ascontiguousarray(j.T).ravel()
+    h.passModel(lp)
+    hess = highspy.HighsHessian()
+    hess.dim_ = n
+    hess.format_ = highspy.HessianFormat.kTriangular
+    hess.start_ = np.arange(n + 1, dtype=np.int32)
+    hess.index_ = np.arange(n, dtype=np.int32)
+    hess.value_ = np.full(n, 2.0)
+    h.passHessian(hess)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None
+    return np.asarray(h.getSolution().col_value, float)

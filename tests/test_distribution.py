@@ -17,7 +17,7 @@ import pytest
 from scipy.optimize import minimize
 
 from lp_oracle import lp_min_violation, lp_minmax
-from pkmtorque.distribution import METHODS, Distribution, _general, distribute, register_method
+from pkmtorque.distribution import METHODS, Distribution, _engine, distribute, register_method
 from pkmtorque.distribution.problem import MethodResult
 from pkmtorque.errors import (
     InfeasibleError,
@@ -416,11 +416,12 @@ def test_infeasible_bounds_give_the_smallest_violation_inside_the_bounds():
 
 def test_methods_that_ignore_bounds_report_them():
     j, w = well_conditioned(3, 4), np.array([3.0, -2.0, 1.0])
-    cap = 0.5 * distribute(j, w, "minnorm").max_abs
-    d = distribute(j, w, "minnorm", lower=-cap, upper=cap)
+    cap = 0.5 * distribute(j, w, "nonredundant").max_abs
+    d = distribute(j, w, "nonredundant", lower=-cap, upper=cap)
     assert not d.feasible and d.violation > 0 and d.residual < 1e-12
-    with pytest.raises(InfeasibleError, match="ignores bounds"):
-        distribute(j, w, "minnorm", lower=-cap, upper=cap, raise_infeasible=True)
+    assert d.bounds_enforced is False and "does not enforce" in d.summary()
+    with pytest.raises(InfeasibleError, match="does not enforce bounds, 'minmax'"):
+        distribute(j, w, "nonredundant", lower=-cap, upper=cap, raise_infeasible=True)
 
 
 def test_square_j_has_one_solution():
@@ -502,7 +503,8 @@ def test_batched_equals_per_configuration(m, n):
     js = np.stack([well_conditioned(m, n) for _ in range(N)])
     ws = RNG.normal(size=(N, m))
     s = RNG.uniform(0.5, 2.0, n)
-    methods = [k for k in METHODS if k != "nullspace" or n == m + 1]
+    # smooth is a path method: its cap is the whole batch's min-max peak, by design
+    methods = [k for k in METHODS if (k != "nullspace" or n == m + 1) and k != "smooth"]
     for method in methods:
         for kw in ({}, {"weights": s}):
             db = distribute(js, ws, method, **kw)
@@ -572,13 +574,15 @@ def test_zero_wrench_gives_zero_torques():
 
 @pytest.mark.parametrize("m, n", [(2, 3), (3, 4), (5, 6), (4, 6), (6, 8), (3, 6), (4, 8)])
 def test_fast_paths_are_certified_without_the_general_solver(monkeypatch, m, n):
-    """Generic inputs never need the per-configuration fallback: each closed form is exact
-    on its own (the fallback would otherwise hide a broken fast path)."""
+    """Generic inputs never need a fallback: each closed form (r <= 2) is exact on its own,
+    and the engine (r >= 3) never needs HiGHS (either would otherwise hide a broken route)."""
 
     def forbidden(*args, **kwargs):
-        raise AssertionError("the general solver was called")
+        raise AssertionError("a fallback solver was called")
 
-    monkeypatch.setattr(_general, "solve_one", forbidden)
+    monkeypatch.setattr(_engine, "linprog_solve", forbidden)
+    if n - m <= 2:
+        monkeypatch.setattr(_engine, "minmax", forbidden)
     N = 40
     js = np.stack([well_conditioned(m, n) for _ in range(N)])
     ws = RNG.normal(size=(N, m))
@@ -602,17 +606,18 @@ def test_fast_paths_are_certified_without_the_general_solver(monkeypatch, m, n):
 
 
 def test_general_solver_agrees_with_the_closed_forms():
-    """The per-configuration exact solver (HiGHS + LDP) and the vectorised paths agree."""
+    """The exact engine (DAQP per configuration) and the vectorised closed forms agree."""
     for _ in range(10):
         m = int(RNG.integers(2, 5))
         n = m + int(RNG.integers(1, 3))
         j, w = well_conditioned(m, n), RNG.normal(size=m)
         s = RNG.uniform(0.5, 2, n)
         d = distribute(j, w, weights=s)
-        o = _general.solve_one(j, w, np.full(n, -np.inf), np.full(n, np.inf), s, False)
-        np.testing.assert_allclose(o.tau, d.tau, atol=1e-8 * max(1, d.max_abs))
-        assert o.lower_bound == pytest.approx(d.lower_bound, rel=1e-9)
-        assert o.unique == d.unique
+        inf = np.full(n, np.inf)
+        o = _engine.minmax(j[None], w[None], s, -inf, inf, 1e-9)
+        np.testing.assert_allclose(o.tau[0], d.tau, atol=1e-8 * max(1, d.max_abs))
+        assert o.lower_bound[0] == pytest.approx(d.lower_bound, rel=1e-9)
+        assert o.unique[0] == d.unique and o.checked[0]
 
 
 # ---------------------------------------------------------------------------- result helpers

@@ -17,7 +17,7 @@ from pkmtorque.distribution import (
 )
 from pkmtorque.errors import InputError, NameNotFound, SingularityError
 
-BUILT_IN = ("minmax", "minnorm", "weighted", "nonredundant", "nullspace")
+BUILT_IN = ("minmax", "smooth", "minnorm", "weighted", "nonredundant", "nullspace")
 
 
 def test_every_built_in_method_has_one_complete_record():
@@ -38,8 +38,10 @@ def test_every_built_in_method_has_one_complete_record():
 
 def test_records_say_which_inputs_a_method_honours():
     assert {n for n, r in METHODS.items() if r.square} >= {"nonredundant", "nullspace"}
-    assert {n for n, r in METHODS.items() if r.bounds} >= {"minmax"}
-    assert not METHODS["minnorm"].square and not METHODS["minnorm"].bounds
+    honour = {"minmax", "smooth", "minnorm", "weighted"}
+    assert {n for n, r in METHODS.items() if r.bounds} >= honour
+    assert not METHODS["nonredundant"].bounds and not METHODS["nullspace"].bounds
+    assert not METHODS["minnorm"].square and METHODS["smooth"].parameters == ("margin",)
     assert METHODS["minmax"].single is not None and METHODS["minnorm"].single is None
     j = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]])
     w = np.array([1.0, 1.0])

@@ -21,6 +21,7 @@ from .nullspace import nullspace
 from .problem import MethodResult, Problem, validate
 from .registry import METHODS, MethodRecord, method, record_field, register, register_method
 from .result import Distribution
+from .smooth import smooth
 
 # the modules of the package that are not methods (private helpers start with "_")
 _INFRASTRUCTURE = ("core", "registry")
@@ -47,4 +48,5 @@ __all__ = [
     "weighted",
     "nonredundant",
     "nullspace",
+    "smooth",
 ]

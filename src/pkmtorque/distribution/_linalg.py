@@ -61,6 +61,21 @@ def _first_singular(a: np.ndarray, screen_lb: np.ndarray | None):
     return int(idx[b]), float(smin[b]), float(smax[b])
 
 
+def gram_screen(p: Problem) -> np.ndarray:
+    """Cheap guaranteed lower bounds of sigma_min / sigma_max of every j (N,).
+
+    ``prod(sigma) = sqrt(det(j j^T))`` and ``sigma_max <= ||j||_F``, so
+    ``sigma_min / sigma_max >= sqrt(det(j j^T)) / ||j||_F^m`` (one batched m x m determinant;
+    rounding in the Gram matrix only lowers the bound where it matters, sending the sample to
+    the exact SVD test).
+    """
+    g = np.einsum("kij,klj->kil", p.j, p.j)
+    fro2 = np.einsum("kii->k", g)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        lb = np.sqrt(np.maximum(np.linalg.det(g), 0.0)) / fro2 ** (p.m / 2)
+    return np.where(np.isfinite(lb), lb, 0.0)
+
+
 def check_actuation(p: Problem, screen_lb: np.ndarray | None = None) -> None:
     """Raise ``SingularityError(kind="actuation")`` if some j has rank < m.
 

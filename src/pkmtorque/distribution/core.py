@@ -20,9 +20,6 @@ from .result import Distribution
 
 __all__ = ["distribute"]
 
-# Bound violations below this fraction of the torque scale are rounding, not infeasibility.
-_FEASIBILITY_RTOL = 1e-9
-
 
 # --------------------------------------------------------------------------------------------
 # dispatch and assembly
@@ -39,58 +36,47 @@ def _rowmax(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def _assemble(p: Problem, res: MethodResult, method: str) -> Distribution:
+def _assemble(p: Problem, res: MethodResult, record: MethodRecord) -> Distribution:
+    """The result with its self-checks, computed here from tau alike for every method.
+
+    Feasibility is judged relative to the data's own scale, never absolutely: ``j tau = w``
+    must hold to ``tol`` of ``|j| |tau| + |w|`` (row-wise, the scale of a backward-stable
+    solve's error) and the bounds to ``tol`` of ``max |tau|``.
+    """
     tau = res.tau
-    resid = _rowmax(np.abs(np.einsum("kij,kj->ki", p.j, tau) - p.w))
     absr = np.abs(tau)
+    resid = _rowmax(np.abs(np.einsum("kij,kj->ki", p.j, tau) - p.w))
+    scale = _rowmax(np.einsum("kij,kj->ki", np.abs(p.j), absr) + np.abs(p.w))
     max_abs = _rowmax(absr)
     objective = _rowmax(absr / p.weights) if p.weights is not None else max_abs
+    with np.errstate(invalid="ignore"):
+        feasible = resid <= p.tol * scale
     if p.has_bounds:
         viol = _rowmax(np.maximum(p.lo - tau, tau - p.hi))
         if res.violation is not None:
             viol = np.maximum(viol, res.violation)
-        finite = np.concatenate([p.lo[np.isfinite(p.lo)], p.hi[np.isfinite(p.hi)]])
-        scale = np.maximum(max_abs, np.max(np.abs(finite), initial=0.0))
-        feasible = viol <= _FEASIBILITY_RTOL * np.maximum(scale, 1e-300)
+        with np.errstate(invalid="ignore"):
+            feasible &= (viol == 0) | (viol <= p.tol * max_abs)
         viol = np.where(feasible, 0.0, viol)
     else:
         viol = np.zeros(p.N)
-        feasible = np.ones(p.N, bool)
-
-    if p.batched:
-        return Distribution(
-            tau,
-            method,
-            max_abs,
-            objective,
-            resid,
-            viol,
-            feasible,
-            res.lower_bound,
-            res.unique,
-            p.actuated,
-            p.weights,
-            p.lower,
-            p.upper,
-            p.tol,
+    enforced = record.bounds if p.has_bounds else None
+    fields = (max_abs, objective, resid, viol, feasible, res.lower_bound, res.unique)
+    if not p.batched:
+        fields = tuple(
+            None if x is None else (bool(x[0]) if x.dtype == bool else float(x[0])) for x in fields
         )
-    lb = None if res.lower_bound is None else float(res.lower_bound[0])
-    uq = None if res.unique is None else bool(res.unique[0])
+        tau = tau[0]
     return Distribution(
-        tau[0],
-        method,
-        float(max_abs[0]),
-        float(objective[0]),
-        float(resid[0]),
-        float(viol[0]),
-        bool(feasible[0]),
-        lb,
-        uq,
+        tau,
+        record.name,
+        *fields,
         p.actuated,
         p.weights,
         p.lower,
         p.upper,
         p.tol,
+        bounds_enforced=enforced,
     )
 
 
@@ -105,12 +91,23 @@ def _raise_infeasible(p: Problem, d: Distribution, record: MethodRecord) -> None
             f"no torque distribution satisfies the bounds{p.at(k)}: the smallest achievable "
             f"violation is {viol:.6g} [N·m or N]"
         )
-    else:
+    elif p.has_bounds and viol > 0:
         msg = (
-            f"the {d.method!r} distribution violates the bounds{p.at(k)} by {viol:.6g} "
-            "[N·m or N]; this method ignores bounds, method='minmax' enforces them"
+            f"the {d.method!r} torques violate the bounds{p.at(k)} by {viol:.6g} [N·m or N]; "
+            f"this method does not enforce bounds, {bounded_methods()} do"
+        )
+    else:
+        res = float(np.atleast_1d(d.residual)[k])
+        msg = (
+            f"the {d.method!r} torques miss j tau = w{p.at(k)} by {res:.3g} [N, N·m]: j is "
+            "too ill-conditioned for this method"
         )
     raise InfeasibleError(msg, viol)
+
+
+def bounded_methods() -> str:
+    """The methods that enforce bounds, for messages: ``'minmax', 'minnorm', ...``."""
+    return ", ".join(repr(k) for k, r in METHODS.items() if r.bounds)
 
 
 def distribute(
@@ -123,6 +120,7 @@ def distribute(
     weights=None,
     drop=None,
     actuated=None,
+    margin: float | None = None,
     tol: float = 1e-9,
     raise_infeasible: bool = False,
 ) -> Distribution:
@@ -132,19 +130,25 @@ def distribute(
         j: actuation matrix (m, n), or a batch (N, m, n); n >= m.
         w: task wrench (m,) [N, N·m], or a batch (N, m); a single wrench is broadcast over a
             batch of ``j`` and a single ``j`` over a batch of wrenches.
-        method: a name in :data:`METHODS`: ``"minmax"`` (exact minimum of the weighted peak,
-            bounds enforced), ``"nullspace"`` (the paper's algorithm, r = 1), ``"nonredundant"``
-            (square sub-matrix, dropped actuators idle), ``"minnorm"`` (pseudo-inverse),
-            ``"weighted"`` (minimum weighted 2-norm).
+        method: a name in :data:`METHODS`: ``"minmax"`` (exact minimum of the weighted peak),
+            ``"smooth"`` (for paths: the least-norm torques within ``1 + margin`` of the
+            path's min-max peak), ``"minnorm"`` (least 2-norm), ``"weighted"`` (least
+            weighted 2-norm), ``"nullspace"`` (the paper's algorithm, r = 1),
+            ``"nonredundant"`` (square sub-matrix, dropped actuators idle).
         lower: lower bounds on tau, scalar or (n,) [N·m or N]; -inf for none.
-        upper: upper bounds on tau, scalar or (n,); +inf for none. Only methods whose record
-            has ``bounds`` (``minmax``) enforce them; the others report
-            ``violation``/``feasible``.
+        upper: upper bounds on tau, scalar or (n,); +inf for none. The methods whose record
+            has ``bounds`` (minmax, smooth, minnorm, weighted) keep tau within them
+            (``feasible`` False only where no solution of ``j tau = w`` meets them); the
+            others (nonredundant, nullspace: one solution per configuration) return that
+            solution and report whether it meets them (``feasible``, ``violation``,
+            ``bounds_enforced`` False).
         weights: (n,) positive actuator ratings [N·m or N]: ``minmax`` minimises
             ``max |tau_i| / weights_i``, ``weighted`` minimises ``sum (tau_i / weights_i)**2``.
         drop: for the methods whose record has ``square`` (``nonredundant``, ``nullspace``):
             the r actuators to drop (indices, or names from ``actuated``); default the last r.
         actuated: the n actuator names, used in messages and results.
+        margin: ``smooth`` only: the allowed relative excess over the min-max peak (default
+            0.02).
         tol: relative tolerance of optimality and feasibility tests.
         raise_infeasible: raise :class:`InfeasibleError` instead of returning a result with
             ``feasible`` False.
@@ -154,7 +158,8 @@ def distribute(
 
     Raises:
         ShapeError: bad shapes, NaN or inf, r < 0.
-        InputError: inconsistent bounds, weights, ``drop`` or ``tol``.
+        InputError: inconsistent bounds, weights, ``drop``, ``margin`` or ``tol``; a
+            parameter the method does not take.
         NameNotFound: unknown method or actuator name.
         SingularityError: j rank-deficient (``kind="actuation"``), or a required square
             sub-matrix singular (``kind="square"``); ``index`` names the batch sample.
@@ -164,9 +169,8 @@ def distribute(
     fast = record.single
     if (
         fast is not None
-        and lower is None
-        and upper is None
         and drop is None
+        and margin is None
         and type(j) is np.ndarray
         and type(w) is np.ndarray
         and j.ndim == 2
@@ -176,26 +180,60 @@ def distribute(
         and type(tol) is float
         and 0 < tol < 1
     ):
-        d = _single(fast, j, w, weights, actuated, tol, method)
+        d = _single(fast, j, w, lower, upper, weights, actuated, tol, method)
         if d is not None:
             return d
+    if margin is not None and "margin" not in record.parameters:
+        users = [k for k, r in METHODS.items() if "margin" in r.parameters]
+        raise InputError(
+            f"margin is a parameter of {', '.join(map(repr, users))} only, not of {method!r}",
+            key="margin",
+            valid=users,
+        )
     p = validate(
-        j, w, lower=lower, upper=upper, weights=weights, drop=drop, actuated=actuated, tol=tol
+        j,
+        w,
+        lower=lower,
+        upper=upper,
+        weights=weights,
+        drop=drop,
+        actuated=actuated,
+        margin=margin,
+        tol=tol,
     )
     if p.drop is not None and not record.square:
         users = [k for k, r in METHODS.items() if r.square]
-        raise InputError(f"drop is used only by methods {users}, not {method!r}")
-    d = _assemble(p, record.solve(p), method)
+        raise InputError(f"drop is used only by methods {users}, not {method!r}", key="drop")
+    d = _assemble(p, record.solve(p), record)
     if raise_infeasible:
         _raise_infeasible(p, d, record)
     return d
 
 
-def _single(fast, j: np.ndarray, w: np.ndarray, weights, actuated, tol: float, method: str):
+def _plain_bound(b, n: int, fill: float) -> np.ndarray | None:
+    """A bound the single path can take as it is: None -> +-inf, a float64 (n,) array ->
+    a copy; anything else -> None (the full validation handles it)."""
+    if b is None:
+        return np.full(n, fill)
+    if type(b) is np.ndarray and b.dtype == np.float64 and b.shape == (n,):
+        return b.copy()
+    return None
+
+
+def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str):
     """Lean path for one plain configuration: the method's ``single`` hook, or None."""
     m, n = j.shape
     if w.shape[0] != m or not 0 < m <= n:
         return None
+    lo, hi = None, None
+    if lower is not None or upper is not None:
+        lo, hi = _plain_bound(lower, n, -np.inf), _plain_bound(upper, n, np.inf)
+        if lo is None or hi is None:
+            return None
+        if not ((lo <= hi).all() and (lo < np.inf).all() and (hi > -np.inf).all()):
+            return None  # NaN, lower > upper, a bound of the wrong infinity: validation reports
+        if (lo == -np.inf).all() and (hi == np.inf).all():
+            lo = hi = None
     names = actuator_names(actuated, n)
     s = None
     if weights is not None:
@@ -206,15 +244,20 @@ def _single(fast, j: np.ndarray, w: np.ndarray, weights, actuated, tol: float, m
             return None  # the full validation reports it
         if s.max() > WEIGHT_RATIO * (1 + 1e-9) * s.min():  # 1e12 itself passes
             return None
-    out = fast(j, w, s, tol)
+        s = s.copy()
+    out = fast(j, w, s, lo, hi, tol)
     if out is None:
         return None
     tau, lb, unique = out
     max_abs = max(map(abs, tau))
     objective = max(abs(x) / si for x, si in zip(tau, s.tolist())) if s is not None else max_abs
-    resid = max(
-        abs(sum(map(operator.mul, row, tau)) - wi) for row, wi in zip(j.tolist(), w.tolist())
-    )
+    resid = scale = 0.0
+    for row, wi in zip(j.tolist(), w.tolist()):
+        resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
+        scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
+    if not resid <= tol * scale:
+        return None  # the full route judges it
+    bounded = lo is not None
     return Distribution(
         np.array(tau),
         method,
@@ -227,7 +270,8 @@ def _single(fast, j: np.ndarray, w: np.ndarray, weights, actuated, tol: float, m
         unique,
         names,
         s,
-        None,
-        None,
+        lo if bounded and (lo > -np.inf).any() else None,
+        hi if bounded and (hi < np.inf).any() else None,
         tol,
+        bounds_enforced=True if bounded else None,
     )

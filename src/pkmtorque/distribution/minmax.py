@@ -59,21 +59,22 @@ from __future__ import annotations
 import dataclasses
 import functools
 import itertools
-import math
 
 import numpy as np
 
 from pkmtorque.errors import PkmError
 
-from . import _general
+from . import _engine
 from ._linalg import (
     FACE_RTOL,
     UNIQUE_RTOL,
     Factor,
     HouseholderFactor,
     PlanarFactor,
+    check_actuation,
     dual_bound,
     factor,
+    gram_screen,
 )
 from .minmax_single import single_any
 from .problem import MethodResult, Problem
@@ -82,8 +83,6 @@ from .registry import MethodRecord, register
 __all__ = ["minmax"]
 
 _SUPPORT_RTOL = 1e-6  # a circuit coefficient below this share of the weight counts as zero
-_CIRCUIT_LIMIT = 4000  # max C(n, r+1) * (r+1) minors per sample for the vectorised path
-_MINOR_CHUNK = 2_000_000  # elements per chunk of the r >= 3 minors array
 
 # Arrays below have the batch axis last: (n, N), (n, r, N), ...
 
@@ -198,8 +197,11 @@ def minmax(p: Problem) -> MethodResult:
 def _minmax(p: Problem) -> MethodResult:
     """:func:`minmax` on data of moderate magnitude."""
     N, n, r = p.N, p.n, p.r
-    f = factor(p)
     st = _State(N, n)
+    if r >= 3:  # no closed form: the rank test, then the engine for every sample
+        check_actuation(p, gram_screen(p))
+    else:
+        f = factor(p)
     if r == 0:
         _square(p, f, st)
     elif r == 1:
@@ -213,16 +215,19 @@ def _minmax(p: Problem) -> MethodResult:
             st.take(idx, st2)
     elif r == 2:
         _circuits2(p, f, st)
-    elif math.comb(n, r + 1) * (r + 1) <= _CIRCUIT_LIMIT:
-        _circuits(p, f, st)
     _certify(p, st)
-    for k in np.flatnonzero(~st.done):
-        o = _general.solve_one(p.j[k], p.w[k], p.lo, p.hi, p.s, p.has_bounds)
-        if st.cand[k] and o.feasible:  # both are valid: keep the better primal, larger bound
-            if np.max(np.abs(st.tau[:, k]) / p.s) <= np.max(np.abs(o.tau) / p.s):
-                o.tau, o.unique = st.tau[:, k].copy(), st.unique[k]
-            o.lower_bound = max(o.lower_bound, st.lb[k])
-        st.put(k, o.tau, o.lower_bound, o.unique, o.violation, certify=False)
+    rest = np.flatnonzero(~st.done)
+    if rest.size:  # everything the closed forms did not settle: the exact engine
+        o = _engine.minmax(p.j[rest], p.w[rest], p.s, p.lo, p.hi, p.tol)
+        keep = st.cand[rest] & ~o.checked & o.feasible  # a valid closed-form answer stays
+        if keep.any():
+            k = rest[keep]
+            mine = (np.abs(st.tau[:, k]) / p.s[:, None]).max(axis=0)
+            theirs = (np.abs(o.tau[keep]) / p.s).max(axis=1)
+            better = mine <= theirs
+            o.tau[np.flatnonzero(keep)[better]] = st.tau[:, k[better]].T
+            o.lower_bound[keep] = np.fmax(o.lower_bound[keep], st.lb[k])
+        st.put(rest, o.tau.T, o.lower_bound, o.unique, o.violation, certify=False)
     tau = np.ascontiguousarray(st.tau.T)
     return MethodResult(tau, st.lb, st.unique, st.viol if p.has_bounds else None)
 
@@ -510,70 +515,6 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     else:
         idx = np.flatnonzero(ok)
         st.put(idx, tau[:, idx], lb[idx], True)
-
-
-def _circuit_coefficients(G: np.ndarray, r: int) -> tuple[np.ndarray, np.ndarray]:
-    """For every (r+1)-subset T of the rows of G (N, n, r): the dependency mu (N, K, r+1).
-
-    mu_l = (-1)^l det(G_T without row l), so that sum_l mu_l g_{T_l} = 0 (Cramer).
-    """
-    n, N = G.shape[1], G.shape[0]
-    T, _ = _tables(n, r)
-    K = T.shape[0]
-    mu = np.empty((N, K, r + 1))
-    chunk = max(1, _MINOR_CHUNK // (K * (r + 1) * r * r))
-    others = [[x for x in range(r + 1) if x != l] for l in range(r + 1)]
-    for s0 in range(0, N, chunk):
-        GT = G[s0 : s0 + chunk][:, T, :]  # (c, K, r+1, r)
-        for l in range(r + 1):
-            mu[s0 : s0 + chunk, :, l] = (-1) ** l * np.linalg.det(GT[:, :, others[l], :])
-    return T, mu
-
-
-def _circuits(p: Problem, f: Factor, st: _State) -> None:
-    """Any r >= 3: the same enumeration with r x r determinants (batch axis first here)."""
-    s = p.s
-    Nb = f.null.transpose(2, 0, 1)  # (N, n, r)
-    a = f.a.T
-    N, n, r = Nb.shape
-    rows = np.arange(N)
-    G = Nb / s[None, :, None]
-    q = a / s
-    T, mu = _circuit_coefficients(G, r)
-    num = np.einsum("kcl,kcl->kc", mu, q[:, T])
-    den = np.abs(mu).sum(axis=2)
-    gmax = np.sqrt(np.einsum("kir,kir->ki", G, G).max(axis=1))
-    valid = den > 1e-12 * gmax[:, None] ** r
-    with np.errstate(divide="ignore", invalid="ignore"):
-        best = np.where(valid, np.abs(num) / den, -1.0).argmax(axis=1)
-    mb, nb, db = mu[rows, best], num[rows, best], den[rows, best]
-    Tb = T[best]
-    full = valid[rows, best] & ((np.abs(mb) / db[:, None]).min(axis=1) >= _SUPPORT_RTOL)
-    idx = np.flatnonzero(full)
-    if idx.size == 0:
-        return
-    eps = _sign(nb[idx])
-    sig = eps[:, None] * _sign(mb[idx])
-    Ti = Tb[idx]
-    # the r+1 lines of the circuit are active at t = |num| / den (the dual value): solve the
-    # r of them whose minor |mu_l| is largest, sig_l g_l.c = t - sig_l q_l (as in _circuits2)
-    tv = np.abs(nb[idx]) / db[idx]
-    keep = np.argsort(np.abs(mb[idx]), axis=1)[:, :r]  # drop the line of largest |mu|
-    kl = np.take_along_axis(Ti, keep, axis=1)
-    sk = np.take_along_axis(sig, keep, axis=1)
-    M = sk[:, :, None] * G[idx[:, None], kl]
-    try:
-        sol = np.linalg.solve(M, (tv[:, None] - sk * q[idx[:, None], kl])[:, :, None])[:, :, 0]
-    except np.linalg.LinAlgError:  # pragma: no cover - |mu_l| > 0 makes M regular
-        return
-    tau = (a[idx] + np.einsum("kir,kr->ki", Nb[idx], sol[:, :r])).T
-    z = np.zeros((n, N))
-    z[Ti.T, idx] = (eps[:, None] * mb[idx] / (s[Ti] * db[idx, None])).T
-    lb = dual_bound(p, f, f.dual(z))[idx]
-    if p.has_bounds:
-        ok = _in_bounds(p, tau)
-        idx, tau, lb = idx[ok], np.clip(tau[:, ok], p.lo[:, None], p.hi[:, None]), lb[ok]
-    st.put(idx, tau, lb, True)
 
 
 register(

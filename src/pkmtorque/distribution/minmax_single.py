@@ -200,7 +200,7 @@ def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
         return None
     ej = math.frexp(jm)[1]
     ew = math.frexp(wm / jm)[1] if wm > 0.0 else 0  # tau ~ w / j
-    out = single_any(np.ldexp(j, -ej), np.ldexp(w, -ej - ew), s, tol)
+    out = single_any(np.ldexp(j, -ej), np.ldexp(w, -ej - ew), s, None, None, tol)
     if out is None:
         return None
     tau, lb, unique = out
@@ -210,10 +210,10 @@ def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
     return tau, math.ldexp(lb, ew), unique
 
 
-def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
+def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: float):
     """The ``single`` hook: planar closed form, else the SVD variant, for r = 1 only."""
     m, n = j.shape
-    if n != m + 1:
+    if n != m + 1 or lo is not None:
         return None
     if s is not None:
         sl = s.tolist()

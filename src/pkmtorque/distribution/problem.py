@@ -39,6 +39,7 @@ class Problem:
         drop: actuator indices to drop for square-sub-matrix methods, or ``None``.
         actuated: actuator names, or ``None``.
         tol: relative tolerance.
+        margin: ``smooth``'s relative margin over the min-max peak, or ``None`` (default).
     """
 
     j: np.ndarray
@@ -50,6 +51,7 @@ class Problem:
     drop: tuple[int, ...] | None = None
     actuated: tuple[str, ...] | None = None
     tol: float = 1e-9
+    margin: float | None = None
 
     @property
     def N(self) -> int:
@@ -202,13 +204,15 @@ def validate(
     weights=None,
     drop=None,
     actuated=None,
+    margin=None,
     tol: float = 1e-9,
 ) -> Problem:
     """Check and normalise the inputs of :func:`distribute`.
 
     Raises:
         ShapeError: wrong shapes, NaN or inf (bounds may be infinite), r = n - m < 0.
-        InputError: lower > upper, non-positive weights, bad ``drop``/``actuated``/``tol``.
+        InputError: lower > upper, non-positive weights, bad ``drop``/``actuated``/``margin``/
+            ``tol``.
         NameNotFound: a ``drop`` name not in ``actuated``.
     """
     ja = _array(j, "j")
@@ -287,7 +291,19 @@ def validate(
     if not (math.isfinite(tol) and 0 < tol < 1):
         raise InputError(f"tol must be in (0, 1), got {tol!r}")
 
-    return Problem(ja, wa, batched, lo, hi, s, dr, names, float(tol))
+    mg = None
+    if margin is not None:
+        if isinstance(margin, bool) or not isinstance(margin, (int, float, np.floating)):
+            raise InputError(f"margin must be a number, got {margin!r}", key="margin")
+        if not (math.isfinite(margin) and 0 <= margin <= 10):
+            raise InputError(
+                f"margin must be a relative excess in [0, 10], got {margin!r}",
+                key="margin",
+                value=margin,
+            )
+        mg = float(margin)
+
+    return Problem(ja, wa, batched, lo, hi, s, dr, names, float(tol), mg)
 
 
 def actuator_list(p: Problem, idx: Sequence[int]) -> str:

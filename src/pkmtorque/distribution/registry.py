@@ -34,10 +34,12 @@ __all__ = [
 
 #: ``solve(problem) -> MethodResult``: the batched solver
 Solver = Callable[["Problem"], "MethodResult"]
-#: ``single(j, w, weights, tol) -> (tau, lower_bound, unique)``, or ``None`` to defer to the
-#: batched route: one configuration as plain float64 arrays, no bounds nor ``drop``, weights
-#: ``None`` or a valid (n,) float64 array; ``tau`` is a sequence of n floats. It must itself
-#: decline (return ``None``) what it cannot handle: non-finite or singular data
+#: ``single(j, w, weights, lower, upper, tol) -> (tau, lower_bound, unique)``, or ``None`` to
+#: defer to the batched route: one configuration as plain float64 arrays, no ``drop``; weights
+#: ``None`` or a valid (n,) float64 array; ``lower``/``upper`` both ``None`` or both valid (n,)
+#: float64 arrays with +-inf where unbounded; ``tau`` is a sequence of n floats meeting
+#: ``j tau = w`` and the bounds. It must itself decline (return ``None``) what it cannot
+#: handle: non-finite or singular data, an answer it cannot certify
 Single = Callable[["np.ndarray", "np.ndarray", "np.ndarray | None", float], Any]
 
 
@@ -61,6 +63,8 @@ class MethodRecord:
             own cycle.
         linestyle: its line style in profile figures (a matplotlib style).
         description: one line on what it computes (the command line's help).
+        parameters: the method's own keyword parameters of :func:`distribute` (``smooth``:
+            ``("margin",)``); passing one to another method is an input error.
     """
 
     name: str
@@ -72,6 +76,7 @@ class MethodRecord:
     color: str | None = None
     linestyle: str = "-"
     description: str = ""
+    parameters: tuple[str, ...] = ()
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:

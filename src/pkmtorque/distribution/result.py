@@ -37,7 +37,10 @@ class Distribution:
         violation: the bound violation ``max_i max(lower_i - tau_i, tau_i - upper_i, 0)`` of the
             method's solution of ``j tau = w``; for infeasible ``minmax`` samples the smallest
             achievable one (before clipping). Exactly 0 where ``feasible``.
-        feasible: whether the bounds are met (always True without bounds).
+        feasible: whether ``j tau = w`` holds to ``tol`` relative to ``|j| |tau| + |w|`` and the
+            bounds to ``tol`` relative to ``max |tau|`` (scale-free: never an absolute
+            tolerance). For a method that enforces bounds (``bounds_enforced``) False means
+            that no solution meets them; for one that does not, that its own does not.
         lower_bound: ``minmax`` only: a dual certificate, a provable lower bound on the optimal
             weighted peak computed from the problem data and a dual vector alone; it equals
             ``objective`` at the optimum. NaN for infeasible samples. ``None`` for other methods.
@@ -48,6 +51,9 @@ class Distribution:
         lower: the lower bounds (n,), or ``None``.
         upper: the upper bounds (n,), or ``None``.
         tol: the tolerance of the call.
+        bounds_enforced: ``None`` without bounds; True when the method keeps tau within them
+            (minmax, smooth, minnorm, weighted); False when it only reports them
+            (nonredundant, nullspace: one solution per configuration, returned as it is).
     """
 
     tau: np.ndarray
@@ -64,6 +70,7 @@ class Distribution:
     lower: np.ndarray | None = field(default=None, repr=False)
     upper: np.ndarray | None = field(default=None, repr=False)
     tol: float = field(default=1e-9, repr=False)
+    bounds_enforced: bool | None = field(default=None, repr=False)
 
     @property
     def batched(self) -> bool:
@@ -128,6 +135,7 @@ class Distribution:
             lower=self.lower,
             upper=self.upper,
             tol=self.tol,
+            bounds_enforced=self.bounds_enforced,
         )
 
     def to_dict(self) -> dict:
@@ -149,6 +157,7 @@ class Distribution:
             "feasible": plain(self.feasible),
             "violation": plain(self.violation),
             "residual": plain(self.residual),
+            "bounds_enforced": self.bounds_enforced,
         }
 
     def summary(self) -> str:
@@ -176,7 +185,14 @@ class Distribution:
         head = (
             f"Distribution '{self.method}': peak |tau| {self.max_abs:.6g}"
             + (f", weighted peak {self.objective:.6g}" if self.weights is not None else "")
-            + ("" if self.feasible else f", INFEASIBLE (violation {self.violation:.3g})")
+            + (
+                ""
+                if self.feasible
+                else f", OUTSIDE THE BOUNDS (violation {self.violation:.3g}; "
+                "this method does not enforce them)"
+                if self.bounds_enforced is False and self.violation > 0
+                else f", INFEASIBLE (violation {self.violation:.3g}, residual {self.residual:.3g})"
+            )
         )
         lines = [head]
         width = max(len(s) for s in names)
