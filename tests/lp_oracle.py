@@ -48,6 +48,7 @@ def lp_min_violation(j, w, lower, upper):
         b_eq=w,
         bounds=[(None, None)] * n + [(0, None)],
         method="highs",
+        options=_TIGHT,
     )
     return res.fun
 
@@ -65,7 +66,8 @@ def lp_minmax_weighted(j, w, weights, lower=None, upper=None):
 def qp_min_norm(j, w, t, weights=None, lower=None, upper=None, rel=1e-10):
     """The minimum 2-norm tau with ``j tau = w``, ``|tau_i| <= t s_i (1 + rel)`` and the bounds:
     HiGHS's QP solver (through highspy directly) in tau itself, independent of the library's
-    formulation. Returns tau, or None if HiGHS finds no optimum."""
+    formulation, or cvxopt's interior point where HiGHS reports a solve error. Returns tau,
+    or None if neither finds an optimum."""
     import highspy
 
     j = np.asarray(j, float)
@@ -96,6 +98,29 @@ def qp_min_norm(j, w, t, weights=None, lower=None, upper=None, rel=1e-10):
     hess.value_ = np.full(n, 2.0)
     h.passHessian(hess)
     h.run()
-    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+    if h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
+        return np.asarray(h.getSolution().col_value, float)
+    return _cvxopt_min_norm(j, w, lo, hi)
+
+
+def _cvxopt_min_norm(j, w, lo, hi):
+    """The same QP by cvxopt's interior-point solver (where HiGHS's active set gives up)."""
+    from cvxopt import matrix, solvers
+
+    m, n = j.shape
+    fin_lo, fin_hi = np.isfinite(lo), np.isfinite(hi)
+    G = np.vstack([np.eye(n)[fin_hi], -np.eye(n)[fin_lo]])
+    h = np.r_[hi[fin_hi], -lo[fin_lo]]
+    opts = {"show_progress": False, "abstol": 1e-13, "reltol": 1e-13, "feastol": 1e-13}
+    res = solvers.qp(
+        matrix(2.0 * np.eye(n)),
+        matrix(np.zeros(n)),
+        matrix(G),
+        matrix(h),
+        matrix(np.asarray(j, float)),
+        matrix(np.asarray(w, float)),
+        options=opts,
+    )
+    if res["status"] not in ("optimal", "unknown") or res["x"] is None:
         return None
-    return np.asarray(h.getSolution().col_value, float)
+    return np.asarray(res["x"], float).ravel()

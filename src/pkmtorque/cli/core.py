@@ -316,6 +316,14 @@ def cmd_distribute(args) -> int:
     if not d.feasible:
         if args.json:
             emit_json(out)
+        if d.bounds_enforced is False and d.violation > 0:
+            from ..distribution.core import bounded_methods
+
+            raise InfeasibleError(
+                f"{mech.name}: the {d.method} torques exceed the limits by {d.violation:.6g} "
+                f"({d.method} does not enforce limits; {bounded_methods()} do)",
+                d.violation,
+            )
         raise InfeasibleError(
             f"{mech.name}: no torques within the limits hold this wrench "
             f"(smallest violation {d.violation:.6g})",

@@ -102,7 +102,13 @@ def _torques(mech, q, w, method):
         upper=hi if bounded else None,
         actuated=list(mech.actuated),
     )
-    if not getattr(d, "feasible", True):
+    if not getattr(d, "feasible", True) and getattr(d, "bounds_enforced", None) is False:
+        print(
+            f"warning: the {d.method} torques exceed the limits by {d.violation:.6g} "
+            f"({d.method} does not enforce limits)",
+            file=sys.stderr,
+        )
+    elif not getattr(d, "feasible", True):
         print(
             f"warning: no torques within the limits hold this wrench (smallest violation "
             f"{getattr(d, 'violation', float('nan')):.6g}); showing the closest",

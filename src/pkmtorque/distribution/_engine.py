@@ -41,7 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._solvers import BIG, INFEASIBLE, daqp_loop, linprog_solve
+from ._boxnorm import box_least_norm
+from ._solvers import BIG, daqp_loop, linprog_solve
 
 __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows"]
 
@@ -82,6 +83,10 @@ class Solved:
             np.ones(K, bool),
             np.zeros(K, bool),
         )
+
+    def take(self, rows) -> Solved:
+        """The configurations ``rows`` as a new :class:`Solved`."""
+        return Solved(*(getattr(self, f)[rows] for f in Solved.__dataclass_fields__))
 
     def put(self, rows, other: Solved) -> None:
         for name in ("tau", "lower_bound", "unique", "violation", "feasible", "checked"):
@@ -234,13 +239,28 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
     f[n] = 1.0
 
     X, L, F = daqp_loop(None, f, Af[:, ns:], bu, bl, sense)
-    opt, infeasible = F >= 0, F == INFEASIBLE
-    for k in np.flatnonzero(~opt & ~infeasible):  # DAQP did not settle: HiGHS
-        x, inf = linprog_solve(f, Af[k, ns:], bu[k], bl[k])
-        if x is not None:
-            X[k], L[k], opt[k] = x, _multipliers(Af[k], bu[k], bl[k], x, f), True
-        infeasible[k] = inf
-    X, L, basic = _polish(Af, bu, bl, X, L, opt, m, ns)
+    X, L, basic, ws = _polish(Af, bu, bl, X, L, F >= 0, m, ns)
+    opt = (F >= 0) & _primal_ok(j, w, X[:, :n] * xs, lo, hi)
+    infeasible = np.zeros(K, bool)
+    # DAQP did not settle, found the bounds infeasible, or claims an optimum its point does
+    # not support: the least violation tells infeasible from hard, HiGHS solves the hard ones
+    hard = np.flatnonzero(~opt)
+    lv = None
+    if hard.size:
+        lv = least_violation(j[hard], w[hard], lo[hard], hi[hard])
+        infeasible[hard[~lv.feasible]] = True
+        for k in hard[lv.feasible]:
+            x, _ = linprog_solve(f, Af[k, ns:], bu[k], bl[k])
+            if (
+                x is not None
+                and _primal_ok(
+                    j[k : k + 1], w[k : k + 1], x[None, :n] * xs[k], lo[k : k + 1], hi[k : k + 1]
+                )[0]
+            ):
+                X[k], L[k], opt[k] = x, _multipliers(Af[k], bu[k], bl[k], x, f), True
+            else:
+                infeasible[k] = True  # borderline: the least violation, then minmax's retry
+        basic &= opt
 
     out = Solved.empty(K, n)
     k = np.flatnonzero(opt)
@@ -249,8 +269,10 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
         y, mu = -L[k, ns:r1] / rho[k], L[k, :n] / s if bounded else None
         lb = dual_bound_rows(j[k], w[k], y, mu, lo[k], hi[k], s)
         obj = (np.abs(tau) / s).max(axis=1)
-        ne = np.where(bu[k] == bl[k], 0.0, np.abs(L[k]))
-        share = (ne == 0) | (ne >= _SUPPORT * ne.sum(axis=1, keepdims=True))
+        # every pinned row of the working set binding (even one multiplier at zero leaves a
+        # direction along which the optimum can move)
+        ne = np.where(ws[k], np.abs(L[k]), 0.0)
+        share = ~ws[k] | (ne >= _SUPPORT * ne.sum(axis=1, keepdims=True))
         out.tau[k], out.lower_bound[k] = tau, lb
         out.unique[k] = basic[k] & share.all(axis=1)
         out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
@@ -260,10 +282,21 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
             t, u, ok = _tie_break(j[tie], w[tie], s, lo[tie], hi[tie], sig[tie], t_hat)
             out.tau[tie[ok]] = t[ok]
             out.unique[tie] = u & ok
-    bad = np.flatnonzero(infeasible)
-    if bad.size:
-        out.put(bad, least_violation(j[bad], w[bad], lo[bad], hi[bad]))
+    if infeasible.any():
+        rows = np.flatnonzero(infeasible[hard])
+        lv.feasible[rows] = False  # borderline ones included (minmax retries them)
+        out.put(hard[rows], lv.take(rows))
     return out
+
+
+def _primal_ok(j, w, tau, lo, hi) -> np.ndarray:
+    """Whether each tau (K, n) meets ``j tau = w`` and the bounds to rounding (K,)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        res = np.abs(np.einsum("kij,kj->ki", j, tau) - w).max(axis=1)
+        scale = (np.einsum("kij,kj->ki", np.abs(j), np.abs(tau)) + np.abs(w)).max(axis=1)
+        peak = np.abs(tau).max(axis=1)
+        viol = np.maximum(lo - tau, tau - hi).max(axis=1)
+        return (res <= _FEAS * scale) & ((viol <= _FEAS * peak) | (viol <= 0))
 
 
 def _multipliers(Af, bu, bl, x, f) -> np.ndarray:
@@ -289,7 +322,7 @@ def _polish(Af, bu, bl, X, L, sel, m, ns):
     Returns:
         X, L replaced by the polished values where the polish succeeded (square working set,
         each coordinate pinned at most once, the polished point feasible and the multipliers
-        keeping their signs), and that mask ("basic").
+        keeping their signs), that mask ("basic"), and the pinned rows of each working set.
     """
     K, nc, nv = Af.shape
     n = nv - 1
@@ -297,13 +330,14 @@ def _polish(Af, bu, bl, X, L, sel, m, ns):
     X, L = X.copy(), L.copy()
     basic = np.zeros(K, bool)
     ws = L != 0
+    ws[:, ns:r1] = False  # the equality rows are always in: not "pinned" rows
     up, dn = ws[:, r1:r2], ws[:, r2:]
     bnd = ws[:, :n] if ns else np.zeros_like(up)
     pin = bnd.astype(int) + up + dn
     ok = sel & (pin.sum(axis=1) == n + 1 - m) & (pin.max(axis=1) <= 1)
     idx = np.flatnonzero(ok)
     if idx.size == 0 or m == 0:
-        return X, L, basic
+        return X, L, basic, ws
     A = Af[idx, ns:r1, :n]
     P = pin[idx].astype(bool)
     c = np.where(up[idx], -1.0, np.where(dn[idx], 1.0, 0.0))
@@ -342,7 +376,7 @@ def _polish(Af, bu, bl, X, L, sel, m, ns):
     good = okz & oky & feas & signs
     X[idx[good]], L[idx[good]] = xt[good], lam[good]
     basic[idx[good]] = True
-    return X, L, basic
+    return X, L, basic, ws
 
 
 # --------------------------------------------------------------------------------------------
@@ -362,8 +396,11 @@ def _tie_break(j, w, s, lo, hi, sig, t_hat):
     vl = np.maximum(_ratio(lo, sig[:, None], -BIG), -cap)
     vl = np.minimum(vl, vu)  # rounding of a bound at the cap
     V, ok = _qp(Aj, wj / sig[:, None], vl, vu)
+    V = np.clip(V, vl, vu)
+    tau = V * sig[:, None]
+    ok &= _primal_ok(j, w, tau, lo, hi)
     unique = _is_point(Aj, V, vl, vu) & ok
-    return np.clip(V * sig[:, None], lo, hi), unique, ok
+    return np.clip(tau, lo, hi), unique, ok
 
 
 def _qp(A, b, zl, zu):
@@ -377,17 +414,18 @@ def _qp(A, b, zl, zu):
     bl = np.concatenate([zl, b], axis=1)
     sense = np.r_[np.zeros(n), np.full(m, 5)].astype(np.int32)
     Z, L, F = daqp_loop(np.eye(n), np.zeros(n), np.ascontiguousarray(A), bu, bl, sense)
-    scale = np.maximum(1.0, np.abs(Z).max(axis=1))
-    stat = np.abs(Z + L[:, :n] + np.einsum("kij,ki->kj", A, L[:, n:])).max(axis=1)
-    res = np.abs(np.einsum("kij,kj->ki", A, Z) - b).max(axis=1)
-    box = np.maximum(zl - Z, Z - zu).max(axis=1)
-    sign = np.all(
-        ((L[:, :n] <= 0) | (Z >= zu - _ACTIVE * scale[:, None]))
-        & ((L[:, :n] >= 0) | (Z <= zl + _ACTIVE * scale[:, None])),
-        axis=1,
-    )
+    with np.errstate(invalid="ignore", over="ignore"):
+        scale = np.maximum(1.0, np.abs(Z).max(axis=1))
+        stat = np.abs(Z + L[:, :n] + np.einsum("kij,ki->kj", A, L[:, n:])).max(axis=1)
+        res = np.abs(np.einsum("kij,kj->ki", A, Z) - b).max(axis=1)
+        box = np.maximum(zl - Z, Z - zu).max(axis=1)
+        sign = np.all(
+            ((L[:, :n] <= 0) | (Z >= zu - _ACTIVE * scale[:, None]))
+            & ((L[:, :n] >= 0) | (Z <= zl + _ACTIVE * scale[:, None])),
+            axis=1,
+        )
     ok = (F >= 0) & sign & (np.maximum(np.maximum(stat, res), box) <= _FEAS * scale)
-    return np.clip(Z, zl, zu), ok
+    return Z, ok
 
 
 def _is_point(A, v, vl, vu) -> np.ndarray:
@@ -436,30 +474,78 @@ def least_norm(j, w, c, lo, hi) -> Solved:
 
     Returns:
         :class:`Solved` (``lower_bound`` NaN, ``unique`` True where feasible: a strictly
-        convex problem).
+        convex problem; ``checked`` where the answer passed the checks).
     """
     K, _, n = j.shape
     out = Solved.empty(K, n)
     lo, hi = np.broadcast_to(lo, (K, n)), np.broadcast_to(hi, (K, n))
     for ch in _chunks(K):
-        A, b, _ = _rows(j[ch] * c, w[ch])
-        sig = _scale(A, b, _bound_scale(lo[ch], hi[ch], c))
+        jc, wc, lc, hc = j[ch], w[ch], lo[ch], hi[ch]
+        A, b, _ = _rows(jc * c, wc)
+        sig = _scale(A, b, _bound_scale(lc, hc, c))
         zs = c * sig[:, None]
-        Z, ok = _qp(A, b / sig[:, None], _ratio(lo[ch], zs, -BIG), _ratio(hi[ch], zs, BIG))
+        Z, ok = _qp(A, b / sig[:, None], _ratio(lc, zs, -BIG), _ratio(hc, zs, BIG))
+        tau = Z * zs
+        good = ok & _primal_ok(jc, wc, tau, lc, hc)
+        # solved in scaled units but short of j tau = w in the caller's (weights spread by
+        # orders of magnitude): the same active set solved again in the null-space split
+        for k in np.flatnonzero(~good & np.isfinite(tau).all(axis=1)):
+            t = _refine(jc[k], wc[k], c, lc[k], hc[k], tau[k])
+            if (
+                t is not None
+                and _primal_ok(jc[k : k + 1], wc[k : k + 1], t[None], lc[k : k + 1], hc[k : k + 1])[
+                    0
+                ]
+            ):
+                tau[k], good[k] = t, True
         part = Solved.empty(Z.shape[0], n)
-        part.tau = np.clip(Z * zs, lo[ch], hi[ch])
+        part.tau = np.clip(np.nan_to_num(tau), lc, hc)
         part.unique[:] = True
-        part.checked = ok
-        bad = np.flatnonzero(~ok)
-        if bad.size:  # infeasible (or unsettled): the least violation decides
-            lv = least_violation(j[ch][bad], w[ch][bad], lo[ch][bad], hi[ch][bad])
+        part.checked = good
+        bad = np.flatnonzero(~good)
+        if bad.size:  # infeasible, or unsettled: the least violation decides
+            lv = least_violation(jc[bad], wc[bad], lc[bad], hc[bad])
             real = ~lv.feasible
-            rows = bad[real]
             lv.unique[:] = False
-            sub = Solved(*(getattr(lv, f)[real] for f in Solved.__dataclass_fields__))
-            part.put(rows, sub)
+            part.put(bad[real], lv.take(real))
+            for i in np.flatnonzero(~real):  # feasible: the exact active set from that point
+                k = bad[i]
+                t = box_least_norm(jc[k], wc[k], c, lc[k], hc[k], lv.tau[i])
+                ok = (
+                    t is not None
+                    and _primal_ok(
+                        jc[k : k + 1], wc[k : k + 1], t[None], lc[k : k + 1], hc[k : k + 1]
+                    )[0]
+                )
+                part.tau[k] = t if ok else lv.tau[i]  # a feasible point at least
+                part.checked[k] = ok
         out.put(ch, part)
     return out
+
+
+def _refine(j, w, c, lo, hi, tau):
+    """The least-norm point on the active set of ``tau``, in the null-space split (one
+    configuration): ``j tau = w`` exact whatever the spread of c; None if that set fails."""
+    m, n = j.shape
+    d = _ACTIVE * max(float(np.abs(tau).max()), 1e-300)
+    low, up = tau <= lo + d, tau >= hi - d
+    fix = low | up
+    t = np.where(low, lo, np.where(up, hi, 0.0))
+    free = np.flatnonzero(~fix)
+    rhs = w - j[:, fix] @ t[fix]
+    if free.size == 0:
+        return t
+    u, sv, vt = np.linalg.svd(j[:, free])
+    rank = int((sv > 1e-12 * sv[0]).sum()) if sv.size and sv[0] > 0 else 0
+    a = vt[:rank].T @ ((u[:, :rank].T @ rhs) / sv[:rank])
+    null = vt[rank:].T
+    cf = c[free]
+    if null.shape[1]:
+        a = a - null @ np.linalg.lstsq(null / cf[:, None], a / cf, rcond=None)[0]
+    t[free] = a
+    if np.any(a < lo[free] - d) or np.any(a > hi[free] + d):
+        return None
+    return np.clip(t, lo, hi)
 
 
 def least_violation(j, w, lo, hi) -> Solved:

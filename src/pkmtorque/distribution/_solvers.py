@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BIG", "daqp_loop", "linprog_solve", "OPTIMAL", "INFEASIBLE"]
+__all__ = ["BIG", "DAQP_SETTINGS", "daqp_loop", "linprog_solve", "OPTIMAL", "INFEASIBLE"]
 
 BIG = 1e30  # "no bound" for both back-ends (|b| >= 1e30 is infinite to DAQP and HiGHS)
 OPTIMAL = 1
@@ -31,7 +31,7 @@ INFEASIBLE = -1
 # Tolerances on data normalised to O(1) (the engine scales every configuration): primal
 # feasibility to 1e-11 so that the working set is the true active set to rounding; the
 # polish on that set then makes the answer exact.
-_DAQP = {
+DAQP_SETTINGS = {
     "primal_tol": 1e-11,
     "dual_tol": 1e-12,
     "zero_tol": 1e-14,
@@ -75,7 +75,8 @@ def daqp_loop(
     Returns:
         x (K, nv), lam (K, ns + rows) DAQP multipliers (``H x + f + [I; A]' lam = 0``,
         positive where an upper bound is active, negative at a lower one, zero off the
-        working set), flag (K,) DAQP exit flags (1 or 2 optimal, -1 infeasible, others fail).
+        working set), both zero where DAQP found no optimum; flag (K,) DAQP exit flags (1 or
+        2 optimal, -1 infeasible, others failures).
     """
     solve = _daqp().solve
     K, _, nv = A.shape
@@ -84,11 +85,13 @@ def daqp_loop(
     F = np.zeros(K, np.int64)
     shared = f.ndim == 1
     for k in range(K):
-        x, _, flag, info = solve(H, f if shared else f[k], A[k], bu[k], bl[k], sense, **_DAQP)
+        x, _, flag, info = solve(
+            H, f if shared else f[k], A[k], bu[k], bl[k], sense, **DAQP_SETTINGS
+        )
         if flag < 0 and flag != INFEASIBLE:
             x, _, flag, info = solve(H, f if shared else f[k], A[k], bu[k], bl[k], sense, **_RETRY)
         F[k] = flag
-        if flag >= 0 or flag == INFEASIBLE:
+        if flag >= 0:
             X[k] = x
             L[k] = info["lam"]
     return X, L, F

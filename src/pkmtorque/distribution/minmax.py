@@ -83,6 +83,7 @@ from .registry import MethodRecord, register
 __all__ = ["minmax"]
 
 _SUPPORT_RTOL = 1e-6  # a circuit coefficient below this share of the weight counts as zero
+_TIE_RTOL = 1e-10  # circuit values this close are ties (rounding may order them either way)
 
 # Arrays below have the batch axis last: (n, N), (n, r, N), ...
 
@@ -475,6 +476,12 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     mb = [X[p12[best], cols], -X[p02[best], cols], X[p01[best], cols]]
     amin = np.minimum(np.minimum(np.abs(mb[0]), np.abs(mb[1])), np.abs(mb[2]))
     full = (db > thr) & (amin >= _SUPPORT_RTOL * db)
+    # a degenerate circuit (a zero coefficient: the optimal set may be a segment) within
+    # rounding of the best full one: rounding may have ranked a segment's end vertex first,
+    # so the engine (tie-break and face test) decides
+    small = np.minimum(np.minimum(Xa[p12], Xa[p02]), Xa[p01]) < _SUPPORT_RTOL * den
+    vbest = val[best, cols]
+    full &= ~(np.where(small, val, 0.0).max(axis=0) >= (1.0 - _TIE_RTOL) * vbest)
 
     # vertex: the three lines sig_l (q_l + g_l.c) = t of the circuit meet at t = |num| / den
     # (accurate: the dual value). Solve the two lines whose cross product |mu_l| is largest,

@@ -1,10 +1,16 @@
-"""Min-max for one unbatched configuration, r = 1, no bounds: the closed forms of
-:mod:`.minmax` on Python floats.
+"""Min-max for one unbatched configuration: the lean routes of :mod:`.minmax`.
 
-Per-call numpy overhead (~1 us per operation) dominates problems this small, so these run the
-same algorithm (planar facet formula, or pairs of lines after one LAPACK SVD, the interval
-tie-break, the dual certificate) on plain floats. Every function returns ``None`` where the
-general route must decide (rank deficiency, non-finite input, a certificate gap).
+Per-call numpy overhead (~1 us per operation) dominates problems this small, so
+
+* r = 1 without bounds runs the closed forms (planar facet formula, or pairs of lines after
+  one LAPACK SVD, the interval tie-break, the dual certificate) on plain floats;
+* everything else (r >= 2, or bounds) is the engine's LP (:mod:`._engine`) for one
+  configuration with as few array operations as possible: one DAQP call, the working set
+  polished by two LAPACK solves, the dual bound from the data.
+
+Every function returns ``None`` where the batched route must decide (rank deficiency or a
+screen that cannot rule it out, non-finite input, a certificate gap, an optimal set that may
+be more than a point: the tie-break lives there).
 """
 
 from __future__ import annotations
@@ -14,6 +20,10 @@ import math
 import numpy as np
 
 from ._linalg import FACE_RTOL, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
+from ._solvers import BIG, DAQP_SETTINGS
+
+_SCREEN = 1e-8  # as _linalg: a guaranteed sigma_min/sigma_max above this is full rank
+_SUPPORT = 1e-6  # as _engine: a working-set multiplier below this share is not binding
 
 __all__ = ["single_any"]
 
@@ -211,17 +221,145 @@ def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
 
 
 def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: float):
-    """The ``single`` hook: planar closed form, else the SVD variant, for r = 1 only."""
+    """The ``single`` hook: r = 1 closed forms without bounds, else the lean LP."""
     m, n = j.shape
-    if n != m + 1 or lo is not None:
-        return None
     if s is not None:
         sl = s.tolist()
         if not 1e-30 < min(sl) <= max(sl) < 1e30:
             return None  # the general route normalises the weights
+    if n != m + 1 or lo is not None:
+        return _single_lp(j, w, s, lo, hi, tol) if n > m else None
     if m in (2, 3):
         return _single_planar(j, w, s, tol)
     return _single(j, w, s, tol)
+
+
+_LP: dict = {}  # (m, n, bounded) -> the constant parts of the LP
+
+
+def _lp_template(m: int, n: int, bounded: bool):
+    """The LP of :func:`._engine._minmax_chunk` for one shape, without its data."""
+    nv = n + 1
+    ns = n if bounded else 0
+    r1, r2 = ns + m, ns + m + n
+    nc = r2 + n
+    Af = np.zeros((nc, nv))
+    i = np.arange(n)
+    if bounded:
+        Af[i, i] = 1.0
+    Af[r1 + i, i] = 1.0
+    Af[r1:r2, n] = -1.0
+    Af[r2 + i, i] = 1.0
+    Af[r2:, n] = 1.0
+    bu, bl = np.zeros(nc), np.zeros(nc)
+    bl[r1:r2], bu[r2:] = -BIG, BIG
+    sense = np.zeros(nc, np.int32)
+    sense[ns:r1] = 5
+    f = np.zeros(nv)
+    f[n] = 1.0
+    eq = np.zeros(nc, bool)
+    eq[ns:r1] = True
+    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq)
+    return out
+
+
+def _single_lp(j, w, s, lo, hi, tol):
+    """One configuration, any r >= 1, bounds or not: the engine's min-max LP, lean.
+
+    Returns:
+        (tau list, lower_bound, True) for a certified optimum that is the only optimal point,
+        else None.
+    """
+    m, n = j.shape
+    bounded = lo is not None
+    # rank screen: sigma_min / sigma_max >= sqrt(det(j j^T)) / ||j||_F^m (Cholesky)
+    jm = float(np.abs(j).max())
+    if not 1e-50 < jm < 1e50:
+        return None  # the batched route scales the data first
+    g = j @ j.T
+    fro2 = float(g.trace())
+    c, info = _potrf(g)
+    if info:
+        return None
+    vol = float(np.prod(c.diagonal()))
+    if not (0.0 < fro2 < math.inf and vol >= _SCREEN * fro2 ** (m / 2)):
+        return None  # maybe singular, or out of range: the exact tests decide
+    Af0, bu0, bl0, sense, f, ns, eq = _LP.get((m, n, bounded)) or _lp_template(m, n, bounded)
+    js = j if s is None else j * s
+    rho = np.sqrt(np.einsum("ij,ij->i", js, js))
+    weq = w / rho
+    Af = Af0.copy()
+    Aeq = Af[ns : ns + m, :n]
+    np.divide(js, rho[:, None], out=Aeq)
+    den = float(np.abs(weq @ Aeq).sum())
+    sig = float(weq @ weq) / den if den > 0.0 else 0.0
+    if not 0.0 < sig < math.inf:
+        return None  # w = 0 or non-finite: the batched route
+    bu, bl = bu0.copy(), bl0.copy()
+    bu[ns : ns + m] = bl[ns : ns + m] = weq / sig
+    xs = sig if s is None else s * sig
+    if bounded:
+        with np.errstate(over="ignore", invalid="ignore"):
+            bu[:n] = np.minimum(hi / xs, BIG)
+            bl[:n] = np.maximum(lo / xs, -BIG)
+    x, _, flag, info = _daqp().solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
+    if flag < 0:
+        return None
+    lam = info["lam"]
+    idx = np.flatnonzero((lam != 0) | eq)
+    if idx.size != n + 1:
+        return None  # degenerate working set: the batched route polishes and ties-break
+    # polish: the working set solved again as a square system
+    z, info = _gesv(Af[idx], np.where(lam > 0, bu, bl)[idx])[2:]
+    if info:
+        return None
+    # checks: the polished point is feasible; the multipliers are all binding (a single
+    # optimal point) with the signs of their sides; they certify the optimum from the data
+    v = Af @ z
+    if not float(np.maximum(v - bu, bl - v).max()) <= 1e-9 * max(1.0, float(np.abs(z).max())):
+        return None
+    li = np.where(eq, 0.0, lam)[idx]
+    if not (np.abs(li).sum() * _SUPPORT <= np.abs(li)).sum() == n + 1 - m:
+        return None
+    tau = z[:n] * xs
+    sl = np.ones(n) if s is None else s
+    y = lam[ns : ns + m] / -rho
+    lam_t = j.T @ y
+    num = float(w @ y)
+    if bounded:
+        tau = np.minimum(np.maximum(tau, lo), hi)
+        mu = lam[:n] / sl
+        mu[((mu > 0) & (hi == math.inf)) | ((mu < 0) & (lo == -math.inf))] = 0.0
+        num -= float(mu @ np.where(mu > 0, hi, np.where(mu < 0, lo, 0.0)))
+        lam_t -= mu
+    dd = float(np.abs(lam_t) @ sl)
+    lb = num / dd if dd > 0.0 else 0.0
+    obj = float((np.abs(tau) / sl).max())
+    if not (math.isfinite(lb) and obj - lb <= tol * obj):
+        return None
+    return tau.tolist(), max(lb, 0.0), True
+
+
+def _daqp():
+    import daqp
+
+    return daqp
+
+
+def _gesv(a, b):
+    from scipy.linalg import lapack
+
+    global _gesv
+    _gesv = lapack.dgesv
+    return _gesv(a, b)
+
+
+def _potrf(a):
+    from scipy.linalg import lapack
+
+    global _potrf
+    _potrf = lapack.dpotrf
+    return _potrf(a)
 
 
 def _gesdd(j):
