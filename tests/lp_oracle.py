@@ -68,22 +68,35 @@ def qp_min_norm(j, w, t, weights=None, lower=None, upper=None, rel=1e-10):
     HiGHS's QP solver (through highspy directly) in tau itself, independent of the library's
     formulation, or cvxopt's interior point where HiGHS reports a solve error. Returns tau,
     or None if neither finds an optimum."""
-    import highspy
-
     j = np.asarray(j, float)
-    m, n = j.shape
+    n = j.shape[1]
     s = np.ones(n) if weights is None else np.asarray(weights, float)
     cap = t * s * (1.0 + rel)
     lo = -cap if lower is None else np.maximum(-cap, np.broadcast_to(lower, (n,)))
     hi = cap if upper is None else np.minimum(cap, np.broadcast_to(upper, (n,)))
+    return qp_box_norm(j, w, lo, hi)
+
+
+def qp_box_norm(j, w, lower, upper, scales=None):
+    """``min sum (tau_i / c_i)^2`` s.t. ``j tau = w``, ``lower <= tau <= upper`` (HiGHS's QP
+    through highspy, cvxopt where HiGHS gives up); None if neither finds an optimum."""
+    import highspy
+
+    j = np.asarray(j, float)
+    m, n = j.shape
+    c = np.ones(n) if scales is None else np.asarray(scales, float)
+    lo = np.broadcast_to(np.asarray(lower, float), (n,)).copy()
+    hi = np.broadcast_to(np.asarray(upper, float), (n,)).copy()
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     for opt in ("primal_feasibility_tolerance", "dual_feasibility_tolerance"):
         h.setOptionValue(opt, 1e-10)
+    inf = highspy.kHighsInf
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = n, m
     lp.col_cost_ = np.zeros(n)
-    lp.col_lower_, lp.col_upper_ = lo, hi
+    lp.col_lower_ = np.where(np.isfinite(lo), lo, -inf)
+    lp.col_upper_ = np.where(np.isfinite(hi), hi, inf)
     lp.row_lower_ = lp.row_upper_ = np.asarray(w, float)
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     lp.a_matrix_.start_ = np.arange(0, m * n + 1, m, dtype=np.int32)
@@ -95,15 +108,15 @@ def qp_min_norm(j, w, t, weights=None, lower=None, upper=None, rel=1e-10):
     hess.format_ = highspy.HessianFormat.kTriangular
     hess.start_ = np.arange(n + 1, dtype=np.int32)
     hess.index_ = np.arange(n, dtype=np.int32)
-    hess.value_ = np.full(n, 2.0)
+    hess.value_ = 2.0 / c**2
     h.passHessian(hess)
     h.run()
     if h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
         return np.asarray(h.getSolution().col_value, float)
-    return _cvxopt_min_norm(j, w, lo, hi)
+    return _cvxopt_min_norm(j, w, lo, hi, c)
 
 
-def _cvxopt_min_norm(j, w, lo, hi):
+def _cvxopt_min_norm(j, w, lo, hi, c):
     """The same QP by cvxopt's interior-point solver (where HiGHS's active set gives up)."""
     from cvxopt import matrix, solvers
 
@@ -113,7 +126,7 @@ def _cvxopt_min_norm(j, w, lo, hi):
     h = np.r_[hi[fin_hi], -lo[fin_lo]]
     opts = {"show_progress": False, "abstol": 1e-13, "reltol": 1e-13, "feastol": 1e-13}
     res = solvers.qp(
-        matrix(2.0 * np.eye(n)),
+        matrix(np.diag(2.0 / c**2)),
         matrix(np.zeros(n)),
         matrix(G),
         matrix(h),

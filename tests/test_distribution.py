@@ -248,8 +248,9 @@ def test_complex_input_is_rejected_naming_the_array():
         ({"lower": np.zeros(3, complex) - 5}, "lower"),
     ):
         args = {"j": j, "w": w, **kw}
-        with pytest.raises(ShapeError, match=rf"^{name} is complex .*must be real$"):
+        with pytest.raises(ShapeError, match=rf"^{name}: {name} is complex .*must be real$") as e:
             distribute(args.pop("j"), args.pop("w"), **args)
+        assert e.value.key == name
 
 
 def test_bounds_and_weights_are_checked_per_actuator():

@@ -125,10 +125,12 @@ def _array(x, what: str) -> np.ndarray:
     try:
         raw = np.asarray(x)
         if np.iscomplexobj(raw):  # float() would drop the imaginary part with a warning
-            raise ShapeError(f"{what} is complex (dtype {raw.dtype}): {what} must be real")
+            raise ShapeError(
+                f"{what} is complex (dtype {raw.dtype}): {what} must be real", key=what
+            )
         a = np.asarray(raw, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{what} must be a numeric array: {exc}") from None
+        raise ShapeError(f"{what} must be a numeric array: {exc}", key=what) from None
     return a
 
 
@@ -136,11 +138,11 @@ def _check_finite(a: np.ndarray, what: str, allow_inf: bool = False) -> None:
     ok = ~np.isnan(a) if allow_inf else np.isfinite(a)
     if allow_inf and not ok.all():
         i = int(np.argmax(~ok.ravel()))
-        raise ShapeError(f"{what} holds NaN at actuator {i} (+-inf are allowed)")
+        raise ShapeError(f"{what} holds NaN at actuator {i} (+-inf are allowed)", key=what)
     if not ok.all():
         idx = tuple(int(i) for i in np.argwhere(~ok)[0])
         where = f"{what}[{', '.join(map(str, idx))}]" if idx else what
-        raise ShapeError(f"{where} is {a[idx]}: {what} must be finite")
+        raise ShapeError(f"{where} is {a[idx]}: {what} must be finite", key=what)
 
 
 def _per_actuator(x, n: int, what: str, allow_inf: bool) -> np.ndarray:
@@ -148,7 +150,9 @@ def _per_actuator(x, n: int, what: str, allow_inf: bool) -> np.ndarray:
     if a.ndim == 0:
         a = np.full(n, float(a))
     if a.shape != (n,):
-        raise ShapeError(f"{what} must be a scalar or have shape ({n},), got shape {a.shape}")
+        raise ShapeError(
+            f"{what} must be a scalar or have shape ({n},), got shape {a.shape}", key=what
+        )
     _check_finite(a, what, allow_inf=allow_inf)
     return a
 
@@ -157,13 +161,19 @@ def actuator_names(actuated, n: int) -> tuple[str, ...] | None:
     if actuated is None:
         return None
     if isinstance(actuated, str):
-        raise InputError("actuated must be a list of actuator names, not a single string")
+        raise InputError(
+            "actuated must be a list of actuator names, not a single string", key="actuated"
+        )
     names = tuple(str(a) for a in actuated)
     if len(names) != n:
-        raise ShapeError(f"actuated has {len(names)} names but j has n={n} actuator columns")
+        raise ShapeError(
+            f"actuated has {len(names)} names but j has n={n} actuator columns", key="actuated"
+        )
     if len(set(names)) != n:
         dup = next(a for a in names if names.count(a) > 1)
-        raise InputError(f"actuated names must be unique: {dup!r} appears more than once")
+        raise InputError(
+            f"actuated names must be unique: {dup!r} appears more than once", key="actuated"
+        )
     return names
 
 
@@ -173,7 +183,9 @@ def _drop(drop, n: int, r: int, names: tuple[str, ...] | None) -> tuple[int, ...
     for d in items:
         if isinstance(d, str):
             if names is None:
-                raise InputError(f"drop names actuator {d!r} but no `actuated` names were given")
+                raise InputError(
+                    f"drop names actuator {d!r} but no `actuated` names were given", key="drop"
+                )
             if d not in names:
                 raise NameNotFound("actuator", d, names, where="drop")
             out.append(names.index(d))
@@ -181,17 +193,20 @@ def _drop(drop, n: int, r: int, names: tuple[str, ...] | None) -> tuple[int, ...
             try:
                 i = operator.index(d)
             except TypeError:
-                raise InputError(f"drop entries must be indices or names, got {d!r}") from None
+                raise InputError(
+                    f"drop entries must be indices or names, got {d!r}", key="drop"
+                ) from None
             if not -n <= i < n:
-                raise InputError(f"drop index {i} is out of range for n={n} actuators")
+                raise InputError(f"drop index {i} is out of range for n={n} actuators", key="drop")
             out.append(i % n)
     if len(out) != r:
         raise InputError(
             f"drop must name exactly r = n - m = {r} actuator(s) (the redundant ones), "
-            f"got {len(out)}: {list(items)}"
+            f"got {len(out)}: {list(items)}",
+            key="drop",
         )
     if len(set(out)) != len(out):
-        raise InputError(f"drop names an actuator twice: {list(items)}")
+        raise InputError(f"drop names an actuator twice: {list(items)}", key="drop")
     return tuple(out)
 
 
@@ -217,14 +232,17 @@ def validate(
     """
     ja = _array(j, "j")
     if ja.ndim not in (2, 3):
-        raise ShapeError(f"j must have shape (m, n) or (N, m, n), got shape {ja.shape}")
+        raise ShapeError(f"j must have shape (m, n) or (N, m, n), got shape {ja.shape}", key="j")
     m, n = ja.shape[-2:]
     if m == 0 or n == 0:
-        raise ShapeError(f"j must have at least one row and one column, got shape {ja.shape}")
+        raise ShapeError(
+            f"j must have at least one row and one column, got shape {ja.shape}", key="j"
+        )
     if n < m:
         raise ShapeError(
             f"j has m={m} task rows but only n={n} actuator columns: redundancy r = n - m = "
-            f"{n - m} < 0, so j tau = w cannot be solved for a general wrench"
+            f"{n - m} < 0, so j tau = w cannot be solved for a general wrench",
+            key="j",
         )
     _check_finite(ja, "j")
     wa = _array(w, "w")
@@ -232,12 +250,14 @@ def validate(
     if wa.ndim == 0 or wa.shape[-1] != m or wa.ndim > 2:
         raise ShapeError(
             f"w must have shape ({m},) or (N, {m}) to match j of shape {ja.shape}, "
-            f"got shape {wa.shape}"
+            f"got shape {wa.shape}",
+            key="w",
         )
     if ja.ndim == 3 and wa.ndim == 2 and wa.shape[0] != ja.shape[0]:
         raise ShapeError(
             f"batched j has N={ja.shape[0]} configurations but w has {wa.shape[0]} rows "
-            f"(shape {wa.shape})"
+            f"(shape {wa.shape})",
+            key="w",
         )
     batched = ja.ndim == 3 or wa.ndim == 2
     if batched:
@@ -257,13 +277,15 @@ def validate(
     hi = None if upper is None else _per_actuator(upper, n, "upper", allow_inf=True)
     if lo is not None and np.any(lo == np.inf):
         i = int(np.argmax(lo == np.inf))
-        raise InputError(f"lower bound of actuator {label(i)} is +inf")
+        raise InputError(f"lower bound of actuator {label(i)} is +inf", key="lower")
     if hi is not None and np.any(hi == -np.inf):
         i = int(np.argmax(hi == -np.inf))
-        raise InputError(f"upper bound of actuator {label(i)} is -inf")
+        raise InputError(f"upper bound of actuator {label(i)} is -inf", key="upper")
     if lo is not None and hi is not None and np.any(lo > hi):
         i = int(np.argmax(lo > hi))
-        raise InputError(f"lower bound {lo[i]:g} > upper bound {hi[i]:g} for actuator {label(i)}")
+        raise InputError(
+            f"lower bound {lo[i]:g} > upper bound {hi[i]:g} for actuator {label(i)}", key="lower"
+        )
     if lo is not None and np.all(lo == -np.inf):
         lo = None
     if hi is not None and np.all(hi == np.inf):
@@ -274,22 +296,25 @@ def validate(
         s = _per_actuator(weights, n, "weights", allow_inf=False)
         if np.any(s <= 0):
             i = int(np.argmax(s <= 0))
-            raise InputError(f"weights must be positive: actuator {label(i)} has {s[i]:g}")
+            raise InputError(
+                f"weights must be positive: actuator {label(i)} has {s[i]:g}", key="weights"
+            )
         if s.max() > WEIGHT_RATIO * (1 + 1e-9) * s.min():  # 1e12 itself passes
             lo_i, hi_i = int(np.argmin(s)), int(np.argmax(s))
             raise InputError(
                 f"weights span too wide a range: actuator {label(hi_i)} has {s[hi_i]:g}, "
                 f"actuator {label(lo_i)} {s[lo_i]:g} (ratio above {WEIGHT_RATIO:g}, beyond "
                 "which double precision cannot resolve the weighted peak); to keep an actuator "
-                "idle use lower=upper=0 for it"
+                "idle use lower=upper=0 for it",
+                key="weights",
             )
 
     dr = None if drop is None else _drop(drop, n, n - m, names)
 
     if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)):
-        raise InputError(f"tol must be a float, got {tol!r}")
+        raise InputError(f"tol must be a float, got {tol!r}", key="tol")
     if not (math.isfinite(tol) and 0 < tol < 1):
-        raise InputError(f"tol must be in (0, 1), got {tol!r}")
+        raise InputError(f"tol must be in (0, 1), got {tol!r}", key="tol")
 
     mg = None
     if margin is not None:
