@@ -1,13 +1,21 @@
-"""Benchmark: exact min-max torque distribution vs. per-configuration HiGHS (scipy.linprog).
+"""Benchmark: exact min-max torque distribution against per-configuration LP solvers.
 
 Run ``python benchmarks/bench_distribution.py`` (``--help`` for options). Everything runs in
-one process on the same random, well-conditioned configurations (cond(j) < 100): batched
-``distribute`` over N configurations, single unbatched calls, and ``scipy.optimize.linprog
-(method="highs")`` solving the tau-space LP one configuration at a time (timed on a subset and
-reported per configuration). It prints a markdown table with the time per configuration, the
-targets, the speed-up over HiGHS and the largest relative difference of the optimal peak from
-HiGHS's. Batched times are the best of ``--repeat`` runs, single calls the median of
-individually timed calls (both resist disturbance by other load).
+one process on the same random, well-conditioned configurations (cond(j) < 100), each wrench
+scaled so that its unbounded min-max optimum is 1:
+
+* ``distribute`` batched over N configurations, and in single unbatched calls;
+* baseline 1: ``scipy.optimize.linprog(method="highs")`` on the tau-space LP, one
+  configuration at a time (what the library did for bounded r >= 2 and for r >= 3 before);
+* baseline 2: a compiled solver called directly, HiGHS through ``highspy`` (one ``Highs``
+  object, the model passed per configuration, no scipy layer);
+* baseline 3: the bare DAQP call on the engine's LP, without the checks, the polish, the
+  certificate or the tie-break (what the engine adds costs the difference).
+
+Bounded cases use ``-1.3 <= tau_i <= 0.9`` (the optimum without bounds is 1): they bind on
+most configurations and make some infeasible (the table gives both shares). Batched times
+are the best of ``--repeat`` runs, single calls and baselines the median of individually timed
+calls (both resist disturbance by other load). The speed-ups are ratios within this run.
 """
 
 from __future__ import annotations
@@ -20,32 +28,107 @@ from scipy.optimize import linprog
 
 from pkmtorque.distribution import distribute
 
-TARGETS = {("batched", 3, 4): 0.5, ("batched", 6, 8): 5.0, ("single", 3, 4): 20.0}
+# case -> (m, n, bounded); targets [us per configuration] (batched, single)
+CASES = {
+    "3x4 (r = 1)": (3, 4, False),
+    "3x4 (r = 1), bounds": (3, 4, True),
+    "6x8 (r = 2)": (6, 8, False),
+    "6x8 (r = 2), bounds": (6, 8, True),
+    "6x9 (r = 3)": (6, 9, False),
+    "6x9 (r = 3), bounds": (6, 9, True),
+    "6x12 (r = 6)": (6, 12, False),
+    "6x12 (r = 6), bounds": (6, 12, True),
+}
+TARGETS = {
+    ("batched", "3x4 (r = 1)"): 0.5,
+    ("batched", "6x8 (r = 2)"): 5.0,
+    ("batched", "6x8 (r = 2), bounds"): 20.0,
+    ("batched", "6x12 (r = 6)"): 30.0,
+    ("batched", "6x12 (r = 6), bounds"): 50.0,
+    ("single", "3x4 (r = 1)"): 30.0,
+    ("single", "3x4 (r = 1), bounds"): 30.0,
+    ("single", "6x8 (r = 2)"): 30.0,
+    ("single", "6x8 (r = 2), bounds"): 30.0,
+}
+LOWER, UPPER = -1.3, 0.9
 
 
 def configs(N: int, m: int, n: int, rng: np.random.Generator, cond: float = 100.0):
-    """N random j (m, n) with cond(j) < cond and random wrenches (m,)."""
+    """N random j (m, n) with cond(j) < cond, wrenches scaled to a unit min-max optimum."""
     out = np.empty((0, m, n))
     while len(out) < N:
         j = rng.normal(size=(2 * N, m, n))
         out = np.concatenate([out, j[np.linalg.cond(j) < cond]])
-    return out[:N], rng.normal(size=(N, m))
+    js, ws = out[:N], rng.normal(size=(N, m))
+    return js, ws / distribute(js, ws).objective[:, None]
 
 
-def highs(j: np.ndarray, w: np.ndarray) -> float:
-    """The optimal peak by linprog(method="highs") on min t s.t. j tau = w, |tau| <= t."""
+def lp_arrays(j, w, lo, hi):
+    """The tau-space LP ``min t`` s.t. ``j tau = w``, ``|tau| <= t``, bounds (for linprog)."""
     m, n = j.shape
     a_ub = np.block([[np.eye(n), -np.ones((n, 1))], [-np.eye(n), -np.ones((n, 1))]])
-    res = linprog(
-        np.r_[np.zeros(n), 1.0],
-        A_ub=a_ub,
-        b_ub=np.zeros(2 * n),
-        A_eq=np.c_[j, np.zeros(m)],
-        b_eq=w,
-        bounds=[(None, None)] * n + [(0, None)],
-        method="highs",
-    )
-    return float(res.fun)
+    bounds = [(a, b) for a, b in zip(lo, hi)] + [(0, None)]
+    return np.r_[np.zeros(n), 1.0], a_ub, np.c_[j, np.zeros(m)], bounds
+
+
+def scipy_highs(j, w, lo, hi) -> float:
+    c, a_ub, a_eq, bounds = lp_arrays(j, w, lo, hi)
+    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(len(a_ub)), A_eq=a_eq, b_eq=w, bounds=bounds)
+    return float(res.fun) if res.status == 0 else np.nan
+
+
+class HighsDirect:
+    """The same LP through highspy: one Highs object, the model passed per configuration."""
+
+    def __init__(self):
+        import highspy
+
+        self.hs = highspy
+        self.h = highspy.Highs()
+        self.h.setOptionValue("output_flag", False)
+
+    def __call__(self, j, w, lo, hi) -> float:
+        hs, h = self.hs, self.h
+        m, n = j.shape
+        inf = hs.kHighsInf
+        rows = np.vstack([np.c_[j, np.zeros(m)], np.c_[np.eye(n), -np.ones(n)],
+                          np.c_[np.eye(n), np.ones(n)]])  # fmt: skip
+        lp = hs.HighsLp()
+        lp.num_col_, lp.num_row_ = n + 1, m + 2 * n
+        lp.col_cost_ = np.r_[np.zeros(n), 1.0]
+        lp.col_lower_ = np.r_[np.where(np.isfinite(lo), lo, -inf), 0.0]
+        lp.col_upper_ = np.r_[np.where(np.isfinite(hi), hi, inf), inf]
+        lp.row_lower_ = np.r_[w, np.full(n, -inf), np.zeros(n)]
+        lp.row_upper_ = np.r_[w, np.zeros(n), np.full(n, inf)]
+        lp.a_matrix_.format_ = hs.MatrixFormat.kColwise
+        lp.a_matrix_.start_ = np.arange(0, rows.size + 1, rows.shape[0], dtype=np.int32)
+        lp.a_matrix_.index_ = np.tile(np.arange(rows.shape[0], dtype=np.int32), n + 1)
+        lp.a_matrix_.value_ = np.ascontiguousarray(rows.T).ravel()
+        h.clearModel()
+        h.passModel(lp)
+        h.run()
+        if h.getModelStatus() != hs.HighsModelStatus.kOptimal:
+            return np.nan
+        return float(h.getInfo().objective_function_value)
+
+
+def bare_daqp(j, w, lo, hi) -> float:
+    """DAQP on the engine's LP (rows of j normalised), nothing else."""
+    import daqp
+
+    m, n = j.shape
+    rho = np.linalg.norm(j, axis=1)
+    A = np.zeros((m + 2 * n, n + 1))
+    A[:m, :n] = j / rho[:, None]
+    A[m : m + n, :n] = A[m + n :, :n] = np.eye(n)
+    A[m : m + n, n], A[m + n :, n] = -1.0, 1.0
+    big = 1e30
+    bu = np.r_[np.minimum(hi, big), big, w / rho, np.zeros(n), np.full(n, big)]
+    bl = np.r_[np.maximum(lo, -big), 0.0, w / rho, np.full(n, -big), np.zeros(n)]
+    sense = np.zeros(bu.size, np.int32)
+    sense[n + 1 : n + 1 + m] = 5
+    x, fval, flag, _ = daqp.solve(None, np.r_[np.zeros(n), 1.0], A, bu, bl, sense)
+    return float(fval) if flag >= 0 else np.nan
 
 
 def best_of(fn, repeat: int) -> float:
@@ -57,73 +140,85 @@ def best_of(fn, repeat: int) -> float:
     return best
 
 
+def per_call(fn, items, repeat: int = 1) -> tuple[float, list]:
+    """Median seconds per call over ``items`` (timed one by one), and the results."""
+    times, out = [], []
+    for _ in range(repeat):
+        out = []
+        for args in items:
+            t0 = time.perf_counter_ns()
+            out.append(fn(*args))
+            times.append(time.perf_counter_ns() - t0)
+    return float(np.median(times)) * 1e-9, out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--N", type=int, default=10000, help="batch size (default 10000)")
-    ap.add_argument("--lp", type=int, default=300, help="configurations solved by HiGHS")
-    ap.add_argument("--singles", type=int, default=2000, help="unbatched calls timed")
-    ap.add_argument("--repeat", type=int, default=7, help="best of this many runs")
+    ap.add_argument("--N", type=int, default=5000, help="batch size (default 5000)")
+    ap.add_argument("--lp", type=int, default=200, help="configurations per baseline")
+    ap.add_argument("--singles", type=int, default=500, help="unbatched calls timed")
+    ap.add_argument("--repeat", type=int, default=5, help="best of this many batched runs")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
+    highs = HighsDirect()
 
     rows = []
-    for m, n in ((3, 4), (6, 8)):
+    for case, (m, n, bounded) in CASES.items():
         js, ws = configs(args.N, m, n, rng)
-        distribute(js, ws)  # warm-up (imports, caches)
-        t_batch = best_of(lambda js=js, ws=ws: distribute(js, ws), args.repeat) / args.N
-        d = distribute(js, ws)
-
+        lo = np.full(n, LOWER if bounded else -np.inf)
+        hi = np.full(n, UPPER if bounded else np.inf)
+        kw = {"lower": lo, "upper": hi} if bounded else {}
+        distribute(js[:50], ws[:50], **kw)  # warm-up (imports, caches)
+        t_batch = best_of(lambda js=js, ws=ws, kw=kw: distribute(js, ws, **kw), args.repeat)
+        t_batch /= args.N
+        d = distribute(js, ws, **kw)
         K = min(args.lp, args.N)
-        t0 = time.perf_counter()
-        ref = np.array([highs(js[k], ws[k]) for k in range(K)])
-        t_lp = (time.perf_counter() - t0) / K
-        err = float(np.max(np.abs(d.max_abs[:K] - ref) / ref))
-
+        items = [(js[k], ws[k], lo, hi) for k in range(K)]
+        t_sp, ref = per_call(scipy_highs, items)
+        t_hs, ref_hs = per_call(highs, items)
+        t_dq, _ = per_call(bare_daqp, items)
+        ref = np.asarray(ref)
+        feas = np.isfinite(ref)
+        assert np.array_equal(feas, d.feasible[:K]), "feasibility differs from HiGHS"
+        err = float(np.max(np.abs(d.objective[:K] - ref)[feas] / ref[feas], initial=0.0))
+        err_hs = float(np.nanmax(np.abs(np.asarray(ref_hs) - ref)[feas] / ref[feas], initial=0))
         S = min(args.singles, args.N)
-        distribute(js[0], ws[0])
-        per_call = []
-        for _ in range(max(1, args.repeat // 2)):
-            for k in range(S):
-                t0 = time.perf_counter_ns()
-                distribute(js[k], ws[k])
-                per_call.append(time.perf_counter_ns() - t0)
-        t_single = float(np.median(per_call)) * 1e-9  # the median resists load spikes
+        singles = [(js[k], ws[k]) for k in range(S)]
+        for j0, w0 in singles[:20]:
+            distribute(j0, w0, **kw)
+        t_single, ds = per_call(lambda j0, w0, kw=kw: distribute(j0, w0, **kw), singles, 2)
         err_single = max(
-            abs(distribute(js[k], ws[k]).max_abs - ref[k]) / ref[k] for k in range(min(K, S))
+            abs(ds[k].objective - ref[k]) / ref[k] for k in range(min(K, S)) if feas[k]
         )
-        certified = float(np.mean(d.is_optimal(1e-9)))
+        certified = float(np.mean(d.is_optimal(1e-9)[d.feasible]))
+        free = distribute(js, ws) if bounded else d
+        binding = float(np.mean(d.feasible & (d.objective > free.objective * (1 + 1e-9))))
+        share = f"{d.feasible.mean():.0%} / {binding:.0%}" if bounded else "-"
         for mode, t, e in (("batched", t_batch, err), ("single", t_single, err_single)):
-            target = TARGETS.get((mode, m, n))
-            rows.append(
-                (
-                    f"{m}x{n} (r = {n - m})",
-                    mode,
-                    args.N if mode == "batched" else 1,
-                    t * 1e6,
-                    target,
-                    t_lp * 1e6,
-                    t_lp / t,
-                    e,
-                    certified,
-                )
-            )
+            rows.append((case, mode, t, TARGETS.get((mode, case)), t_sp, t_hs, t_dq, e, certified,
+                         share))  # fmt: skip
+        assert err_hs < 1e-7, f"the two HiGHS baselines disagree by {err_hs:.1e}"
 
     print(
-        "| case | call | N | minmax [us/config] | target | HiGHS linprog [us/config] "
-        "| speed-up | max rel. diff vs HiGHS | certified (gap <= 1e-9) |"
+        "| case | call | minmax [us/config] | target | scipy HiGHS [us] | highspy [us] "
+        "| bare DAQP [us] | speed-up vs scipy / highspy | max rel. diff | certified "
+        "| feasible / binding |"
     )
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
-    for case, mode, N, t, target, t_lp, speed, err, cert in rows:
-        tgt = f"<= {target:g}" + (" ok" if t <= target else " MISSED") if target else "-"
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for case, mode, t, target, t_sp, t_hs, t_dq, err, cert, share in rows:
+        tgt = f"<= {target:g}" + (" ok" if t * 1e6 <= target else " MISSED") if target else "-"
         print(
-            f"| {case} | {mode} | {N} | {t:.3f} | {tgt} | {t_lp:.1f} | {speed:,.0f}x "
-            f"| {err:.1e} | {cert:.0%} |"
+            f"| {case} | {mode} | {t * 1e6:.2f} | {tgt} | {t_sp * 1e6:.0f} | {t_hs * 1e6:.0f} "
+            f"| {t_dq * 1e6:.1f} | {t_sp / t:,.0f}x / {t_hs / t:,.0f}x | {err:.1e} "
+            f"| {cert:.0%} | {share} |"
         )
     print(
-        f"\nHiGHS timed on {min(args.lp, args.N)} configurations per case; batched: best of "
-        f"{args.repeat} runs; single: median over {min(args.singles, args.N)} configurations; "
-        f"numpy {np.__version__}."
+        f"\nBaselines timed on {min(args.lp, args.N)} configurations per case (median per "
+        f"call); batched: N = {args.N}, best of {args.repeat} runs; single: median over "
+        f"{min(args.singles, args.N)} calls x 2; 'max rel. diff': the optimum against scipy's "
+        f"HiGHS on those configurations (the two HiGHS baselines agree to 1e-7); numpy "
+        f"{np.__version__}."
     )
 
 

@@ -37,6 +37,7 @@ constraint are independent and no direction in the null space of j leaves the ac
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -218,15 +219,9 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
     xs = s * sig[:, None]  # tau = x * xs
     r1, r2 = ns + m, ns + m + n
     nc = r2 + n
-    Af = np.zeros((K, nc, nv))
-    i = np.arange(n)
-    if bounded:
-        Af[:, i, i] = 1.0
+    Af = np.empty((K, nc, nv))
+    Af[:] = _template(m, n, ns)  # the constant rows, then each configuration's j
     Af[:, ns:r1, :n] = Aeq
-    Af[:, r1 + i, i] = 1.0
-    Af[:, r1:r2, n] = -1.0
-    Af[:, r2 + i, i] = 1.0
-    Af[:, r2:, n] = 1.0
     bu, bl = np.empty((K, nc)), np.empty((K, nc))
     if bounded:
         bu[:, :n], bl[:, :n] = _ratio(hi, xs, BIG), _ratio(lo, xs, -BIG)
@@ -299,6 +294,20 @@ def _primal_ok(j, w, tau, lo, hi) -> np.ndarray:
         return (res <= _FEAS * scale) & ((viol <= _FEAS * peak) | (viol <= 0))
 
 
+@functools.lru_cache(maxsize=64)
+def _template(m: int, n: int, ns: int) -> np.ndarray:
+    """The constant rows of the min-max LP (simple bounds on x if ns, |x_i| <= t)."""
+    nv, r1 = n + 1, ns + m
+    r2 = r1 + n
+    T = np.zeros((r2 + n, nv))
+    i = np.arange(n)
+    T[i[:ns], i[:ns]] = 1.0
+    T[r1 + i, i] = T[r2 + i, i] = 1.0
+    T[r1:r2, n], T[r2:, n] = -1.0, 1.0
+    T.flags.writeable = False
+    return T
+
+
 def _multipliers(Af, bu, bl, x, f) -> np.ndarray:
     """Least-squares multipliers on the constraints active at x (one configuration); any
     multipliers give a valid dual bound, these a tight one where x is optimal."""
@@ -327,56 +336,74 @@ def _polish(Af, bu, bl, X, L, sel, m, ns):
     K, nc, nv = Af.shape
     n = nv - 1
     r1, r2 = ns + m, ns + m + n
-    X, L = X.copy(), L.copy()
     basic = np.zeros(K, bool)
     ws = L != 0
     ws[:, ns:r1] = False  # the equality rows are always in: not "pinned" rows
     up, dn = ws[:, r1:r2], ws[:, r2:]
     bnd = ws[:, :n] if ns else np.zeros_like(up)
-    pin = bnd.astype(int) + up + dn
+    pin = bnd.astype(np.int8) + up + dn
     ok = sel & (pin.sum(axis=1) == n + 1 - m) & (pin.max(axis=1) <= 1)
-    idx = np.flatnonzero(ok)
-    if idx.size == 0 or m == 0:
+    if not ok.any() or m == 0:
         return X, L, basic, ws
+    idx = slice(None) if ok.all() else np.flatnonzero(ok)  # a slice copies nothing
     A = Af[idx, ns:r1, :n]
-    P = pin[idx].astype(bool)
-    c = np.where(up[idx], -1.0, np.where(dn[idx], 1.0, 0.0))
-    beta = np.zeros((idx.size, n))
+    upk, dnk = up[idx], dn[idx]
+    c = dnk.astype(float) - upk
+    K2 = A.shape[0]
+    beta = np.zeros((K2, n))
     if ns:
-        beta = np.where(bnd[idx], np.where(L[idx, :n] > 0, bu[idx, :n], bl[idx, :n]), 0.0)
-    free = np.argsort(P, axis=1, kind="stable")[:, : m - 1]  # the m - 1 free coordinates
-    K2 = idx.size
-    At = np.ascontiguousarray(A.transpose(0, 2, 1)).reshape(K2 * n, m)
+        bk = bnd[idx]
+        beta = np.where(bk, np.where(L[idx, :n] > 0, bu[idx, :n], bl[idx, :n]), 0.0)
+    free = np.argsort(pin[idx], axis=1, kind="stable")[:, : m - 1]  # the m - 1 free ones
     M = np.empty((K2, m, m))
-    cols = At[(free + n * np.arange(K2)[:, None]).ravel()].reshape(K2, m - 1, m)
-    M[:, :, : m - 1] = cols.transpose(0, 2, 1)
+    M[:, :, : m - 1] = np.take_along_axis(A, free[:, None, :], axis=2)
     M[:, :, m - 1] = -np.einsum("kij,kj->ki", A, c)
     rhs = bu[idx, ns:r1] - np.einsum("kij,kj->ki", A, beta)
-    z, okz = _solve(M, rhs)
-    e = np.zeros((K2, m))
-    e[:, m - 1] = -1.0
-    y, oky = _solve(np.swapaxes(M, 1, 2), e)
-    t = np.nan_to_num(z[:, m - 1])
+    inv, okm = _inverse(M)  # one factorisation for the primal and the dual
+    z = np.einsum("kij,kj->ki", inv, rhs)
+    y = -inv[:, m - 1, :]  # M^T y = -e_m
+    t = z[:, m - 1]
     x = beta - c * t[:, None]
-    np.put_along_axis(x, free, np.nan_to_num(z[:, : m - 1]), axis=1)
-    g = -np.einsum("kij,ki->kj", A, np.nan_to_num(y))  # the multiplier of coordinate i's row
+    np.put_along_axis(x, free, z[:, : m - 1], axis=1)
+    g = -np.einsum("kij,ki->kj", A, y)  # the multiplier of coordinate i's pinning row
     lam = np.zeros((K2, nc))
     lam[:, ns:r1] = y
     if ns:
-        lam[:, :n] = np.where(bnd[idx], g, 0.0)
-    lam[:, r1:r2] = np.where(up[idx], g, 0.0)
-    lam[:, r2:] = np.where(dn[idx], g, 0.0)
-    xt = np.concatenate([x, t[:, None]], axis=1)
-    v = np.einsum("kij,kj->ki", Af[idx], xt)
-    tol = _FEAS * np.maximum(1.0, np.abs(xt).max(axis=1))[:, None]
-    feas = np.all((v <= bu[idx] + tol) & (v >= bl[idx] - tol), axis=1)
-    old = L[idx]
-    lt = _FEAS * np.abs(lam).max(axis=1, keepdims=True)
-    signs = np.all((old == 0) | (bu[idx] == bl[idx]) | (lam * np.sign(old) >= -lt), axis=1)
-    good = okz & oky & feas & signs
-    X[idx[good]], L[idx[good]] = xt[good], lam[good]
-    basic[idx[good]] = True
+        lam[:, :n] = g * bk
+    lam[:, r1:r2] = g * upk
+    lam[:, r2:] = g * dnk
+    # the rows at the polished point from the structure (no product with Af), feasibility
+    ax = np.einsum("kij,kj->ki", A, x)
+    v = np.concatenate([x[:, :ns], ax, x - t[:, None], x + t[:, None]], axis=1)
+    tol = _FEAS * np.maximum(1.0, np.abs(x).max(axis=1, initial=np.abs(t).max()))
+    feas = np.maximum(v - bu[idx], bl[idx] - v).max(axis=1) <= tol
+    # and the multipliers keep the sides DAQP found
+    sgn = np.sign(L[idx])
+    sgn[:, ns:r1] = 0.0
+    signs = (lam * sgn).min(axis=1) >= -_FEAS * np.abs(lam).max(axis=1)
+    good = okm & feas & signs
+    rows = np.arange(K)[idx][good]
+    X = X.copy()
+    L = L.copy()
+    X[rows, :n], X[rows, n] = x[good], t[good]
+    L[rows] = lam[good]
+    basic[rows] = True
     return X, L, basic, ws
+
+
+def _inverse(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched inverse (K, p, p); ok False where M is singular or the inverse not finite."""
+    try:
+        inv = np.linalg.inv(M)
+    except np.linalg.LinAlgError:
+        inv = np.full(M.shape, np.nan)
+        for k in range(M.shape[0]):
+            try:
+                inv[k] = np.linalg.inv(M[k])
+            except np.linalg.LinAlgError:
+                pass
+    ok = np.isfinite(inv).all(axis=(1, 2))
+    return np.nan_to_num(inv), ok
 
 
 # --------------------------------------------------------------------------------------------

@@ -251,10 +251,15 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     tau, lb, unique = out
     max_abs = max(map(abs, tau))
     objective = max(abs(x) / si for x, si in zip(tau, s.tolist())) if s is not None else max_abs
-    resid = scale = 0.0
-    for row, wi in zip(j.tolist(), w.tolist()):
-        resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
-        scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
+    if m * n <= 16:  # Python floats beat numpy's per-call overhead at this size
+        resid = scale = 0.0
+        for row, wi in zip(j.tolist(), w.tolist()):
+            resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
+            scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
+    else:
+        t = np.array(tau)
+        resid = max(map(abs, (j @ t - w).tolist()))
+        scale = max((np.abs(j) @ np.abs(t) + np.abs(w)).tolist())
     if not resid <= tol * scale:
         return None  # the full route judges it
     bounded = lo is not None

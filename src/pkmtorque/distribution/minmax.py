@@ -1,57 +1,62 @@
 """Exact min-max torque distribution: minimise ``max_i |tau_i| / s_i`` s.t. ``j tau = w``.
 
-Route, and why. Every solution is ``tau = a + N c`` with ``a = pinv(j) w`` and N an
-orthonormal null-space basis (n, r). Unlike the paper's particular solution this needs no
+Two routes, and why. Every solution is ``tau = a + N c`` with ``a = pinv(j) w`` and N an
+orthonormal null-space basis (n, r); unlike the paper's particular solution this needs no
 square sub-matrix, so it exists wherever j has full row rank. In ``c`` the objective is the
 upper envelope of the 2n hyperplanes ``±(q_i + g_i.c)``, ``q = a/s``, ``g_i = N_i/s_i``. The
 LP dual, ``max q.u`` s.t. ``sum_i u_i g_i = 0``, ``||u||_1 <= 1``, has as vertices the
 *circuits* of the rows g_i (generically r + 1 rows; coefficients mu = signed r x r minors),
-which in wrench space are the facet normals of the zonotope ``j W [-1, 1]^n``. So, exactly and
-in closed form::
+which in wrench space are the facet normals of the zonotope ``j W [-1, 1]^n``::
 
     t* = max over (r+1)-subsets T of |sum_{l in T} mu_l q_l| / sum_{l in T} |mu_l|
 
-This is a finite enumeration of C(n, r + 1) small determinants, vectorised over the batch: no
-iteration and no solver tolerance, so "exact" means exact up to rounding (agreement with HiGHS
-~1e-12 relative on well-conditioned j). The optimal c follows from the best circuit: its r + 1
-lines are active, an (r+1) x (r+1) linear system. Per case:
+1. Closed forms, vectorised over the batch, where that enumeration is small (no iteration,
+   no solver tolerance; agreement with HiGHS ~1e-12 relative on well-conditioned j):
 
-* r = 1, m in (2, 3) (planar mechanisms): t* is the facet formula on cross products of the
-  columns (:class:`._linalg.PlanarFactor`), the null vector and pinv solution come from the
-  maximal minors; samples too ill-conditioned for minors go to the Householder route.
-* r = 1, other m: pairs of lines (i rising, k falling), Householder QR of j^T.
-* r = 2: triples, 2 x 2 cross products of the rows of G.
-* r >= 3: (r+1)-subsets with batched determinants while C(n, r+1)(r+1) <= 4000.
-* Bounds, r = 1: they cut c to an interval; the optimum is the unconstrained one if it meets
-  that interval, else the nearest end point (f is convex in c). Infeasible bounds (empty
-  interval): the smallest maximal violation, again a min-max of lines, in closed form.
-* Bounds, r >= 2: the unbounded optimum is kept if it meets the bounds; otherwise, like every
-  case the closed forms do not settle, the sample goes to the per-configuration exact solver of
-  :mod:`._general` (HiGHS LP with the same certificate, then an exact least-distance
-  tie-break). That part loops over configurations; everything above is vectorised.
+   * r = 0: the unique solution.
+   * r = 1, m in (2, 3) (planar mechanisms): the facet formula on cross products of the
+     columns (:class:`._linalg.PlanarFactor`); samples too ill-conditioned for minors go to
+     the Householder route. r = 1, other m: pairs of lines, Householder QR of j^T.
+   * Bounds, r = 1: they cut c to an interval; the optimum is the unconstrained one if it
+     meets that interval, else the nearest end point (f is convex in c). Infeasible bounds:
+     the smallest maximal violation, again a min-max of lines, in closed form.
+   * r = 2 without bounds: triples of rows of G, 2 x 2 cross products. With bounds the
+     unbounded optimum is kept where it meets them.
+
+2. The exact engine (:mod:`._engine`) for everything else: r >= 3 (C(n, r + 1) circuits of
+   r x r minors cost ~100 us per 6 x 9 configuration already), binding bounds for r >= 2,
+   degenerate optimal faces, a closed-form answer whose certificate does not close. Per
+   configuration one LP in the efforts, built vectorised and solved by DAQP (a compiled dual
+   active-set LP/QP solver, ~5-15 us a call), polished on its working set, checked against
+   the data and certified; a second QP for the tie-break where the optimum may not be a point.
+   DAQP rather than HiGHS: HiGHS costs 0.4-3 ms a call here (model setup dominates these
+   tiny LPs), DAQP a few microseconds, and an active-set method names the working set that
+   the polish and the uniqueness test need. HiGHS remains the last resort of the engine.
 
 Certificate. Every answer carries ``lower_bound = (w.y - sum h(mu)) / ||W (j^T y - mu)||_1``
-for the dual vector y of its active circuit (``_linalg.dual_bound``), computed from the data
-alone, hence a valid bound whatever went wrong. A closed-form answer is accepted only if its
-evaluated objective is within ``tol`` of its bound; otherwise the exact solver decides, and the
-better of the two answers is kept (cond(j) beyond ~1e9, where no double-precision method is
-accurate to 1e-9, is the practical case).
+for the dual vector y of its active circuit or working set (``_linalg.dual_bound``,
+``_engine.dual_bound_rows``), computed from the data alone, hence a valid bound whatever went
+wrong. A closed-form answer is accepted only if its evaluated objective is within ``tol`` of
+its bound; otherwise the engine decides, and the better of the two answers is kept.
 
 Tie-break. The optimal set is often a segment (symmetric legs, an actuator outside the null
 space); we return its minimum 2-norm point. As a is orthogonal to N, ``||tau||^2 = ||a||^2 +
 ||c||^2``: for r = 1 that is ``c = 0`` clipped to the optimal interval of c (widened by 1e-12
-relative against rounding); for r >= 2 a best circuit with all coefficients non-zero pins c to
-a point, and otherwise the exact solver computes the least-distance point of the face.
-``unique``: for r = 1, the optimal interval is narrower than 1e-6 relative; for r >= 2, every
-coefficient of the best circuit carries at least 1e-6 of its weight (else the exact solver
-tests whether the active constraints pin the point down).
+relative against rounding); for r = 2 a best circuit with all coefficients non-zero pins c to
+a point, unless a degenerate circuit (a zero coefficient) comes within rounding of it (rounding
+may then have ranked the end vertex of a segment first): those samples, like every other
+face, go to the engine's least-norm QP. ``unique``: for r = 1, the optimal interval is narrower
+than 1e-6 relative; for r = 2, every coefficient of the best circuit carries at least 1e-6 of
+its weight; in the engine, every pinned row of a nonsingular working set carries at least 1e-6
+of the multipliers, or the face at the least-norm point is tested directly.
 
 Infeasible bounds: ``tau`` is the point of smallest maximal bound violation on ``j tau = w``,
 clipped into the bounds (so it violates ``j tau = w`` instead, see ``residual``);
 ``violation`` is that smallest violation and ``lower_bound`` is NaN.
 
-A single unbatched configuration with r = 1 and no bounds takes :func:`_single_any`, the same
-closed forms on Python floats (numpy's ~1 us per call overhead dominates at that size).
+A single unbatched configuration takes :func:`.minmax_single.single_any`: the r = 1 closed
+forms on Python floats, or the engine's LP for one configuration with few array operations
+(numpy's ~1 us per operation dominates at that size).
 """
 
 from __future__ import annotations

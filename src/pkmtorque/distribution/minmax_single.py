@@ -259,12 +259,16 @@ def _lp_template(m: int, n: int, bounded: bool):
     f[n] = 1.0
     eq = np.zeros(nc, bool)
     eq[ns:r1] = True
-    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq)
+    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq, np.ones(n), np.zeros(nv))
     return out
 
 
 def _single_lp(j, w, s, lo, hi, tol):
     """One configuration, any r >= 1, bounds or not: the engine's min-max LP, lean.
+
+    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible
+    (reductions of these short vectors are done on Python lists: numpy's reductions cost more
+    than the work here).
 
     Returns:
         (tau list, lower_bound, True) for a certified optimum that is the only optimal point,
@@ -272,78 +276,104 @@ def _single_lp(j, w, s, lo, hi, tol):
     """
     m, n = j.shape
     bounded = lo is not None
-    # rank screen: sigma_min / sigma_max >= sqrt(det(j j^T)) / ||j||_F^m (Cholesky)
-    jm = float(np.abs(j).max())
+    jm = max(map(abs, j.ravel().tolist()))
     if not 1e-50 < jm < 1e50:
         return None  # the batched route scales the data first
-    g = j @ j.T
-    fro2 = float(g.trace())
-    c, info = _potrf(g)
-    if info:
-        return None
-    vol = float(np.prod(c.diagonal()))
-    if not (0.0 < fro2 < math.inf and vol >= _SCREEN * fro2 ** (m / 2)):
-        return None  # maybe singular, or out of range: the exact tests decide
-    Af0, bu0, bl0, sense, f, ns, eq = _LP.get((m, n, bounded)) or _lp_template(m, n, bounded)
+    Af0, bu0, bl0, sense, f, ns, eq, ones, z0 = _LP.get((m, n, bounded)) or _lp_template(
+        m, n, bounded
+    )
     js = j if s is None else j * s
-    rho = np.sqrt(np.einsum("ij,ij->i", js, js))
-    weq = w / rho
+    rho = np.sqrt((js * js) @ ones)
     Af = Af0.copy()
     Aeq = Af[ns : ns + m, :n]
     np.divide(js, rho[:, None], out=Aeq)
-    den = float(np.abs(weq @ Aeq).sum())
+    # rank screen: sigma_min / sigma_max of the unit-row Aeq is at least
+    # sqrt(det(Aeq Aeq^T)) / m^(m/2) (Cholesky); j = D Aeq S^-1 scales that by the spreads of
+    # the row norms D and the weights S at most
+    c, info = _potrf(Aeq @ Aeq.T)
+    if info:
+        return None
+    rl = rho.tolist()
+    vol = math.prod(c.diagonal().tolist()) * min(rl) / max(rl) / m ** (m / 2)
+    if s is not None:
+        sl_ = s.tolist()
+        vol *= min(sl_) / max(sl_)
+    if not vol >= _SCREEN:
+        return None  # maybe singular: the exact tests decide
+    weq = w / rho
+    den = float(np.abs(weq @ Aeq) @ ones)
     sig = float(weq @ weq) / den if den > 0.0 else 0.0
     if not 0.0 < sig < math.inf:
         return None  # w = 0 or non-finite: the batched route
     bu, bl = bu0.copy(), bl0.copy()
-    bu[ns : ns + m] = bl[ns : ns + m] = weq / sig
+    rhs_eq = weq / sig
+    bu[ns : ns + m] = rhs_eq
+    bl[ns : ns + m] = rhs_eq
     xs = sig if s is None else s * sig
     if bounded:
         with np.errstate(over="ignore", invalid="ignore"):
             bu[:n] = np.minimum(hi / xs, BIG)
             bl[:n] = np.maximum(lo / xs, -BIG)
-    x, _, flag, info = _daqp().solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
+    x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
     lam = info["lam"]
-    idx = np.flatnonzero((lam != 0) | eq)
+    act = lam != 0
+    act[ns : ns + m] = True
+    idx = act.nonzero()[0]
     if idx.size != n + 1:
         return None  # degenerate working set: the batched route polishes and ties-break
-    # polish: the working set solved again as a square system
-    z, info = _gesv(Af[idx], np.where(lam > 0, bu, bl)[idx])[2:]
+    # polish: the working set solved again as a square system (pinned rows: 0, or a bound)
+    rhs = z0.copy()
+    if bounded:
+        rhs[:] = bl[idx]
+        up = lam[idx] > 0
+        rhs[up] = bu[idx][up]
+        pinned = ~eq[idx]
+    else:  # the m equality rows come first, the pinned rows (right-hand side 0) after
+        rhs[:m] = rhs_eq
+        pinned = slice(m, None)
+    z, info = _gesv(Af[idx], rhs)[2:]
     if info:
         return None
     # checks: the polished point is feasible; the multipliers are all binding (a single
-    # optimal point) with the signs of their sides; they certify the optimum from the data
+    # optimal point); they certify the optimum from the data
     v = Af @ z
-    if not float(np.maximum(v - bu, bl - v).max()) <= 1e-9 * max(1.0, float(np.abs(z).max())):
+    zl = z.tolist()
+    if not max(np.maximum(v - bu, bl - v).tolist()) <= 1e-9 * max(1.0, max(map(abs, zl))):
         return None
-    li = np.where(eq, 0.0, lam)[idx]
-    if not (np.abs(li).sum() * _SUPPORT <= np.abs(li)).sum() == n + 1 - m:
+    lp = list(map(abs, lam[idx][pinned].tolist()))
+    if not min(lp) >= _SUPPORT * sum(lp):
         return None
     tau = z[:n] * xs
-    sl = np.ones(n) if s is None else s
     y = lam[ns : ns + m] / -rho
-    lam_t = j.T @ y
+    lam_t = y @ j
     num = float(w @ y)
     if bounded:
         tau = np.minimum(np.maximum(tau, lo), hi)
-        mu = lam[:n] / sl
+        mu = lam[:n] / (ones if s is None else s)
         mu[((mu > 0) & (hi == math.inf)) | ((mu < 0) & (lo == -math.inf))] = 0.0
         num -= float(mu @ np.where(mu > 0, hi, np.where(mu < 0, lo, 0.0)))
         lam_t -= mu
-    dd = float(np.abs(lam_t) @ sl)
+    tl = tau.tolist()
+    if s is None:
+        dd = float(np.abs(lam_t) @ ones)
+        obj = max(map(abs, tl))
+    else:
+        dd = float(np.abs(lam_t) @ s)
+        obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
     lb = num / dd if dd > 0.0 else 0.0
-    obj = float((np.abs(tau) / sl).max())
     if not (math.isfinite(lb) and obj - lb <= tol * obj):
         return None
-    return tau.tolist(), max(lb, 0.0), True
+    return tl, max(lb, 0.0), True
 
 
-def _daqp():
+def _solve(*args, **kwargs):
     import daqp
 
-    return daqp
+    global _solve
+    _solve = daqp.solve  # bind once
+    return _solve(*args, **kwargs)
 
 
 def _gesv(a, b):
