@@ -40,14 +40,16 @@ def _assemble(p: Problem, res: MethodResult, record: MethodRecord) -> Distributi
     """The result with its self-checks, computed here from tau alike for every method.
 
     Feasibility is judged relative to the data's own scale, never absolutely: ``j tau = w``
-    must hold to ``tol`` of ``|j| |tau| + |w|`` (row-wise, the scale of a backward-stable
-    solve's error) and the bounds to ``tol`` of ``max |tau|``.
+    must hold to ``tol`` of ``||j||_F sqrt(n) max |tau| + max |w|`` (which bounds every row's
+    ``|j_i| |tau| + |w_i|``, the scale of a backward-stable solve's error) and the bounds to
+    ``tol`` of ``max |tau|``.
     """
     tau = res.tau
     absr = np.abs(tau)
     resid = _rowmax(np.abs(np.einsum("kij,kj->ki", p.j, tau) - p.w))
-    scale = _rowmax(np.einsum("kij,kj->ki", np.abs(p.j), absr) + np.abs(p.w))
     max_abs = _rowmax(absr)
+    with np.errstate(over="ignore"):  # an infinite scale only where the data are beyond range
+        scale = np.sqrt(np.einsum("kij,kij->k", p.j, p.j) * p.n) * max_abs + _rowmax(np.abs(p.w))
     objective = _rowmax(absr / p.weights) if p.weights is not None else max_abs
     with np.errstate(invalid="ignore"):
         feasible = resid <= p.tol * scale
@@ -256,10 +258,11 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
         for row, wi in zip(j.tolist(), w.tolist()):
             resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
             scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
-    else:
+    else:  # a bound of each row's |j_i| |tau| + |w_i|, as in _assemble
         t = np.array(tau)
         resid = max(map(abs, (j @ t - w).tolist()))
-        scale = max((np.abs(j) @ np.abs(t) + np.abs(w)).tolist())
+        jm = max(map(abs, j.ravel().tolist()))
+        scale = jm * n * max_abs + max(map(abs, w.tolist()))
     if not resid <= tol * scale:
         return None  # the full route judges it
     bounded = lo is not None

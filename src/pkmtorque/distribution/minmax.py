@@ -468,9 +468,9 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     num = X[p12] * q[T[:, 0]]
     num -= X[p02] * q[T[:, 1]]
     num += X[p01] * q[T[:, 2]]
-    den = Xa[p12]
-    den += Xa[p02]
-    den += Xa[p01]
+    a12, a02, a01 = Xa[p12], Xa[p02], Xa[p01]
+    den = a12 + a02
+    den += a01
     thr = 1e-12 * (G * G).sum(axis=1).max(axis=0)  # rounding noise is ~1e-16 of that
     val = np.abs(num)
     val /= np.maximum(den, 1e-300)
@@ -484,7 +484,9 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     # a degenerate circuit (a zero coefficient: the optimal set may be a segment) within
     # rounding of the best full one: rounding may have ranked a segment's end vertex first,
     # so the engine (tie-break and face test) decides
-    small = np.minimum(np.minimum(Xa[p12], Xa[p02]), Xa[p01]) < _SUPPORT_RTOL * den
+    np.minimum(a12, a02, out=a12)
+    np.minimum(a12, a01, out=a12)
+    small = a12 < _SUPPORT_RTOL * den
     vbest = val[best, cols]
     full &= ~(np.where(small, val, 0.0).max(axis=0) >= (1.0 - _TIE_RTOL) * vbest)
 

@@ -37,10 +37,11 @@ class Distribution:
         violation: the bound violation ``max_i max(lower_i - tau_i, tau_i - upper_i, 0)`` of the
             method's solution of ``j tau = w``; for infeasible ``minmax`` samples the smallest
             achievable one (before clipping). Exactly 0 where ``feasible``.
-        feasible: whether ``j tau = w`` holds to ``tol`` relative to ``|j| |tau| + |w|`` and the
-            bounds to ``tol`` relative to ``max |tau|`` (scale-free: never an absolute
-            tolerance). For a method that enforces bounds (``bounds_enforced``) False means
-            that no solution meets them; for one that does not, that its own does not.
+        feasible: whether ``j tau = w`` holds to ``tol`` relative to the data's scale
+            (``||j||_F sqrt(n) max |tau| + max |w|``) and the bounds to ``tol`` relative to
+            ``max |tau|``: never an absolute tolerance. For a method that enforces bounds
+            (``bounds_enforced``) False means that no solution meets them; for one that does
+            not, that its own does not.
         lower_bound: ``minmax`` only: a dual certificate, a provable lower bound on the optimal
             weighted peak computed from the problem data and a dual vector alone; it equals
             ``objective`` at the optimum. NaN for infeasible samples. ``None`` for other methods.
