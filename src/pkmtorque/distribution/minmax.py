@@ -468,9 +468,9 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     num = X[p12] * q[T[:, 0]]
     num -= X[p02] * q[T[:, 1]]
     num += X[p01] * q[T[:, 2]]
-    a12, a02, a01 = Xa[p12], Xa[p02], Xa[p01]
-    den = a12 + a02
-    den += a01
+    den = Xa[p12]
+    den += Xa[p02]
+    den += Xa[p01]
     thr = 1e-12 * (G * G).sum(axis=1).max(axis=0)  # rounding noise is ~1e-16 of that
     val = np.abs(num)
     val /= np.maximum(den, 1e-300)
@@ -481,14 +481,10 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     mb = [X[p12[best], cols], -X[p02[best], cols], X[p01[best], cols]]
     amin = np.minimum(np.minimum(np.abs(mb[0]), np.abs(mb[1])), np.abs(mb[2]))
     full = (db > thr) & (amin >= _SUPPORT_RTOL * db)
-    # a degenerate circuit (a zero coefficient: the optimal set may be a segment) within
-    # rounding of the best full one: rounding may have ranked a segment's end vertex first,
-    # so the engine (tie-break and face test) decides
-    np.minimum(a12, a02, out=a12)
-    np.minimum(a12, a01, out=a12)
-    small = a12 < _SUPPORT_RTOL * den
-    vbest = val[best, cols]
-    full &= ~(np.where(small, val, 0.0).max(axis=0) >= (1.0 - _TIE_RTOL) * vbest)
+    # another circuit within rounding of the best (a degenerate one, with a zero coefficient,
+    # would mean the optimal set may be a segment whose end vertex rounding ranked first):
+    # the engine (tie-break and face test) decides; generic data have no such ties
+    full &= (val >= (1.0 - _TIE_RTOL) * val[best, cols]).sum(axis=0) == 1
 
     # vertex: the three lines sig_l (q_l + g_l.c) = t of the circuit meet at t = |num| / den
     # (accurate: the dual value). Solve the two lines whose cross product |mu_l| is largest,
