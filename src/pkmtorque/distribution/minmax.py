@@ -35,7 +35,7 @@ which in wrench space are the facet normals of the zonotope ``j W [-1, 1]^n``::
 
 Certificate. Every answer carries ``lower_bound = (w.y - sum h(mu)) / ||W (j^T y - mu)||_1``
 for the dual vector y of its active circuit or working set (``_linalg.dual_bound``,
-``_engine.dual_bound_rows``), computed from the data alone, hence a valid bound whatever went
+``_batch.dual_bound_rows``), computed from the data alone, hence a valid bound whatever went
 wrong. A closed-form answer is accepted only if its evaluated objective is within ``tol`` of
 its bound; otherwise the engine decides, and the better of the two answers is kept.
 

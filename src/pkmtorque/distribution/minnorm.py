@@ -11,7 +11,7 @@ accuracy of j itself whatever the spread of the weights (the weighted pseudo-inv
 that ill-conditioned). Without weights it equals ``minnorm``.
 
 With ``lower``/``upper`` both solve the box-constrained least-(weighted-)norm problem exactly
-(a strictly convex QP per configuration, :func:`._engine.least_norm`, only for the
+(a strictly convex QP per configuration, :func:`._leastnorm.least_norm`, only for the
 configurations whose unbounded answer breaks a bound); where no solution of ``j tau = w`` meets
 the bounds the answer is the least-violation point clipped into them, ``feasible`` False, as
 for ``minmax``.
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _engine
+from . import _leastnorm
 from ._linalg import check_actuation, regular
 from .problem import MethodResult, Problem
 from .registry import register_method
@@ -47,7 +47,7 @@ def _bounded(p: Problem, tau: np.ndarray, c: np.ndarray) -> MethodResult:
     bad = np.flatnonzero(viol > 0)
     violation = np.zeros(p.N)
     if bad.size:
-        o = _engine.least_norm(p.j[bad], p.w[bad], c, p.lo, p.hi)
+        o = _leastnorm.least_norm(p.j[bad], p.w[bad], c, p.lo, p.hi)
         tau = tau.copy()
         tau[bad] = o.tau
         violation[bad] = o.violation

@@ -9,7 +9,7 @@ twice the peak between neighbouring samples. What a designer sizes an actuator b
    the weighted peak, bounds included; :mod:`.minmax`);
 2. at every sample takes the least 2-norm tau with ``j tau = w``,
    ``|tau_i| / s_i <= (1 + margin) T*`` and the bounds (a strictly convex QP,
-   :func:`._engine.least_norm`, only where the unconstrained least-norm tau breaks that box).
+   :func:`._leastnorm.least_norm`, only where the unconstrained least-norm tau breaks that box).
 
 So the peak over the path is within ``1 + margin`` of min-max's (the actuators min-max would
 need still suffice), every sample's 2-norm is at most min-max's (min-max's own tau is in the
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _engine
+from . import _leastnorm
 from .minmax import minmax
 from .problem import MethodResult, Problem
 from .registry import register_method
@@ -67,7 +67,7 @@ def smooth(p: Problem) -> MethodResult:
     tau[k[inside]] = a[inside]
     out = k[~inside]
     if out.size:
-        o = _engine.least_norm(p.j[out], p.w[out], np.ones(p.n), lo, hi)
+        o = _leastnorm.least_norm(p.j[out], p.w[out], np.ones(p.n), lo, hi)
         good = o.checked & o.feasible  # otherwise min-max's own tau (inside the box) stays
         tau[out[good]] = o.tau[good]
     return MethodResult(tau, violation=mm.violation)
