@@ -7,6 +7,7 @@ calls without the validation and batching overhead.
 
 from __future__ import annotations
 
+import math
 import operator
 
 import numpy as np
@@ -232,9 +233,12 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
         lo, hi = _plain_bound(lower, n, -np.inf), _plain_bound(upper, n, np.inf)
         if lo is None or hi is None:
             return None
-        if not ((lo <= hi).all() and (lo < np.inf).all() and (hi > -np.inf).all()):
+        inf = math.inf
+        ll, hl = lo.tolist(), hi.tolist()  # plain comparisons: cheaper than numpy's here
+        if not all(a <= b and a < inf and b > -inf for a, b in zip(ll, hl)):
             return None  # NaN, lower > upper, a bound of the wrong infinity: validation reports
-        if (lo == -np.inf).all() and (hi == np.inf).all():
+        has_lo, has_hi = any(a > -inf for a in ll), any(b < inf for b in hl)
+        if not (has_lo or has_hi):
             lo = hi = None
     names = actuator_names(actuated, n)
     s = None
@@ -278,8 +282,8 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
         unique,
         names,
         s,
-        lo if bounded and (lo > -np.inf).any() else None,
-        hi if bounded and (hi < np.inf).any() else None,
+        lo if bounded and has_lo else None,
+        hi if bounded and has_hi else None,
         tol,
         bounds_enforced=True if bounded else None,
     )

@@ -311,9 +311,9 @@ def _single_lp(j, w, s, lo, hi, tol):
     bl[ns : ns + m] = rhs_eq
     xs = sig if s is None else s * sig
     if bounded:
-        with np.errstate(over="ignore", invalid="ignore"):
-            bu[:n] = np.minimum(hi / xs, BIG)
-            bl[:n] = np.maximum(lo / xs, -BIG)
+        with np.errstate(over="ignore"):  # a bound beyond 1e308 / xs is none
+            np.minimum(hi / xs, BIG, out=bu[:n])
+            np.maximum(lo / xs, -BIG, out=bl[:n])
     x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
@@ -324,13 +324,12 @@ def _single_lp(j, w, s, lo, hi, tol):
     if idx.size != n + 1:
         return None  # degenerate working set: the batched route polishes and ties-break
     # polish: the working set solved again as a square system (pinned rows: 0, or a bound)
-    rhs = z0.copy()
     if bounded:
-        rhs[:] = bl[idx]
-        up = lam[idx] > 0
-        rhs[up] = bu[idx][up]
+        side = np.where(lam > 0, bu, bl)
+        rhs = side[idx]
         pinned = ~eq[idx]
-    else:  # the m equality rows come first, the pinned rows (right-hand side 0) after
+    else:
+        rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
         rhs[:m] = rhs_eq
         pinned = slice(m, None)
     z, info = _gesv(Af[idx], rhs)[2:]
@@ -351,10 +350,10 @@ def _single_lp(j, w, s, lo, hi, tol):
     num = float(w @ y)
     if bounded:
         tau = np.minimum(np.maximum(tau, lo), hi)
-        mu = lam[:n] / (ones if s is None else s)
-        mu[((mu > 0) & (hi == math.inf)) | ((mu < 0) & (lo == -math.inf))] = 0.0
-        num -= float(mu @ np.where(mu > 0, hi, np.where(mu < 0, lo, 0.0)))
-        lam_t -= mu
+        # mu = lam / s on the bounds; h(mu) = sum mu_i (upper_i or lower_i) is
+        # sig * sum lam_i (bu_i or bl_i) in the LP's units (lam is 0 on an absent bound)
+        lam_t -= lam[:n] if s is None else lam[:n] / s
+        num -= sig * float(lam[:n] @ side[:n])
     tl = tau.tolist()
     if s is None:
         dd = float(np.abs(lam_t) @ ones)
