@@ -9,8 +9,9 @@ scaled so that its unbounded min-max optimum is 1:
   configuration at a time (what the library did for bounded r >= 2 and for r >= 3 before);
 * baseline 2: a compiled solver called directly, HiGHS through ``highspy`` (one ``Highs``
   object, the model passed per configuration, no scipy layer);
-* baseline 3: the bare DAQP call on the engine's LP, without the checks, the polish, the
-  certificate or the tie-break (what the engine adds costs the difference).
+* baseline 3: the bare DAQP call on the engine's LP (its arrays built beforehand), without
+  the checks, the polish, the certificate or the tie-break (what the engine adds costs the
+  difference).
 
 Bounded cases use ``-1.3 <= tau_i <= 0.9`` (the optimum without bounds is 1): they bind on
 most configurations and make some infeasible (the table gives both shares). Batched times
@@ -112,22 +113,35 @@ class HighsDirect:
         return float(h.getInfo().objective_function_value)
 
 
-def bare_daqp(j, w, lo, hi) -> float:
-    """DAQP on the engine's LP (rows of j normalised), nothing else."""
+def daqp_problems(js, ws, lo, hi):
+    """The engine's LP for each configuration (rows of j normalised), built beforehand."""
+    K, m, n = js.shape
+    rho = np.linalg.norm(js, axis=2)
+    A = np.zeros((K, m + 2 * n, n + 1))
+    A[:, :m, :n] = js / rho[:, :, None]
+    A[:, m : m + n, :n] = A[:, m + n :, :n] = np.eye(n)
+    A[:, m : m + n, n], A[:, m + n :, n] = -1.0, 1.0
+    big = 1e30
+    w1 = ws / rho
+    bu = np.concatenate(
+        [np.tile(np.r_[np.minimum(hi, big), big], (K, 1)), w1, np.zeros((K, n)),
+         np.full((K, n), big)], axis=1
+    )  # fmt: skip
+    bl = np.concatenate(
+        [np.tile(np.r_[np.maximum(lo, -big), 0.0], (K, 1)), w1, np.full((K, n), -big),
+         np.zeros((K, n))], axis=1
+    )  # fmt: skip
+    sense = np.zeros(bu.shape[1], np.int32)
+    sense[n + 1 : n + 1 + m] = 5
+    f = np.r_[np.zeros(n), 1.0]
+    return [(f, A[k], bu[k], bl[k], sense) for k in range(K)]
+
+
+def bare_daqp(f, A, bu, bl, sense) -> float:
+    """The DAQP call alone on a prebuilt problem: no checks, polish, certificate, tie-break."""
     import daqp
 
-    m, n = j.shape
-    rho = np.linalg.norm(j, axis=1)
-    A = np.zeros((m + 2 * n, n + 1))
-    A[:m, :n] = j / rho[:, None]
-    A[m : m + n, :n] = A[m + n :, :n] = np.eye(n)
-    A[m : m + n, n], A[m + n :, n] = -1.0, 1.0
-    big = 1e30
-    bu = np.r_[np.minimum(hi, big), big, w / rho, np.zeros(n), np.full(n, big)]
-    bl = np.r_[np.maximum(lo, -big), 0.0, w / rho, np.full(n, -big), np.zeros(n)]
-    sense = np.zeros(bu.size, np.int32)
-    sense[n + 1 : n + 1 + m] = 5
-    x, fval, flag, _ = daqp.solve(None, np.r_[np.zeros(n), 1.0], A, bu, bl, sense)
+    x, fval, flag, _ = daqp.solve(None, f, A, bu, bl, sense)
     return float(fval) if flag >= 0 else np.nan
 
 
@@ -163,7 +177,7 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     highs = HighsDirect()
 
-    rows = []
+    rows, infeasible_notes = [], []
     for case, (m, n, bounded) in CASES.items():
         js, ws = configs(args.N, m, n, rng)
         lo = np.full(n, LOWER if bounded else -np.inf)
@@ -177,20 +191,25 @@ def main() -> None:
         items = [(js[k], ws[k], lo, hi) for k in range(K)]
         t_sp, ref = per_call(scipy_highs, items)
         t_hs, ref_hs = per_call(highs, items)
-        t_dq, _ = per_call(bare_daqp, items)
+        t_dq, _ = per_call(bare_daqp, daqp_problems(js[:K], ws[:K], lo, hi))
         ref = np.asarray(ref)
         feas = np.isfinite(ref)
         assert np.array_equal(feas, d.feasible[:K]), "feasibility differs from HiGHS"
         err = float(np.max(np.abs(d.objective[:K] - ref)[feas] / ref[feas], initial=0.0))
         err_hs = float(np.nanmax(np.abs(np.asarray(ref_hs) - ref)[feas] / ref[feas], initial=0))
+        # single calls on feasible configurations; infeasible ones (the least violation, on
+        # the batched route) are timed apart
         S = min(args.singles, args.N)
-        singles = [(js[k], ws[k]) for k in range(S)]
+        fk = np.flatnonzero(d.feasible)[:S]
+        singles = [(js[k], ws[k]) for k in fk]
         for j0, w0 in singles[:20]:
             distribute(j0, w0, **kw)
         t_single, ds = per_call(lambda j0, w0, kw=kw: distribute(j0, w0, **kw), singles, 2)
-        err_single = max(
-            abs(ds[k].objective - ref[k]) / ref[k] for k in range(min(K, S)) if feas[k]
-        )
+        err_single = max(abs(ds[i].objective - ref[k]) / ref[k] for i, k in enumerate(fk) if k < K)
+        bad = [(js[k], ws[k]) for k in np.flatnonzero(~d.feasible)[: S // 4]]
+        if bad:
+            t_bad, _ = per_call(lambda j0, w0, kw=kw: distribute(j0, w0, **kw), bad)
+            infeasible_notes.append(f"{case}: {t_bad * 1e6:.0f} us")
         certified = float(np.mean(d.is_optimal(1e-9)[d.feasible]))
         free = distribute(js, ws) if bounded else d
         binding = float(np.mean(d.feasible & (d.objective > free.objective * (1 + 1e-9))))
@@ -216,9 +235,10 @@ def main() -> None:
     print(
         f"\nBaselines timed on {min(args.lp, args.N)} configurations per case (median per "
         f"call); batched: N = {args.N}, best of {args.repeat} runs; single: median over "
-        f"{min(args.singles, args.N)} calls x 2; 'max rel. diff': the optimum against scipy's "
-        f"HiGHS on those configurations (the two HiGHS baselines agree to 1e-7); numpy "
-        f"{np.__version__}."
+        f"{min(args.singles, args.N)} feasible configurations x 2; 'max rel. diff': the "
+        "optimum against scipy's HiGHS on those configurations (the two HiGHS baselines agree "
+        f"to 1e-7); numpy {np.__version__}. Single calls on infeasible configurations "
+        f"(median): {'; '.join(infeasible_notes)}."
     )
 
 
