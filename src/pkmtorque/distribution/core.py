@@ -263,10 +263,10 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
             resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
             scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
     else:  # a bound of each row's |j_i| |tau| + |w_i|, as in _assemble
-        t = np.array(tau)
-        resid = max(map(abs, (j @ t - w).tolist()))
-        jm = max(map(abs, j.ravel().tolist()))
-        scale = jm * n * max_abs + max(map(abs, w.tolist()))
+        r = j @ np.array(tau)
+        r -= w
+        resid = max(map(abs, r.tolist()))
+        scale = float(np.abs(j).max()) * n * max_abs + max(map(abs, w.tolist()))
     if not resid <= tol * scale:
         return None  # the full route judges it
     bounded = lo is not None

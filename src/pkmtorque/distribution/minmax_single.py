@@ -301,8 +301,9 @@ def _single_lp(j, w, s, lo, hi, tol):
     if not vol >= _SCREEN:
         return None  # maybe singular: the exact tests decide
     weq = w / rho
-    den = float(np.abs(weq @ Aeq) @ ones)
-    sig = float(weq @ weq) / den if den > 0.0 else 0.0
+    # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
+    # t* >= max |weq| / sqrt(n): the LP's numbers are O(1)
+    sig = max(map(abs, weq.tolist()))
     if not 0.0 < sig < math.inf:
         return None  # w = 0 or non-finite: the batched route
     bu, bl = bu0.copy(), bl0.copy()
@@ -327,22 +328,19 @@ def _single_lp(j, w, s, lo, hi, tol):
     if bounded:
         side = np.where(lam > 0, bu, bl)
         rhs = side[idx]
-        pinned = ~eq[idx]
     else:
         rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
         rhs[:m] = rhs_eq
-        pinned = slice(m, None)
     z, info = _gesv(Af[idx], rhs)[2:]
     if info:
         return None
-    # checks: the polished point is feasible; the multipliers are all binding (a single
-    # optimal point); they certify the optimum from the data
-    v = Af @ z
-    zl = z.tolist()
-    if not max(np.maximum(v - bu, bl - v).tolist()) <= 1e-9 * max(1.0, max(map(abs, zl))):
-        return None
-    lp = list(map(abs, lam[idx][pinned].tolist()))
-    if not min(lp) >= _SUPPORT * sum(lp):
+    # checks: the multipliers are all binding (a single optimal point) and certify the
+    # optimum from the data; feasibility follows from the recomputed objective (a row
+    # |x_i| <= t broken would exceed the bound), the clip into the bounds and the caller's
+    # residual test (a bound broken would miss j tau = w after the clip)
+    al = lam.tolist()
+    lp = [abs(x) for x in al[:ns] + al[ns + m :] if x]  # the pinned rows' multipliers
+    if not (len(lp) == n + 1 - m and min(lp) >= _SUPPORT * sum(lp)):
         return None
     tau = z[:n] * xs
     y = lam[ns : ns + m] / -rho
