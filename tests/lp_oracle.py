@@ -85,10 +85,14 @@ def qp_box_norm(j, w, lower, upper, scales=None):
     j = np.asarray(j, float)
     m, n = j.shape
     c = np.ones(n) if scales is None else np.asarray(scales, float)
-    lo = np.broadcast_to(np.asarray(lower, float), (n,)).copy()
-    hi = np.broadcast_to(np.asarray(upper, float), (n,)).copy()
+    # tau at unit magnitude (both solvers' tolerances are absolute)
+    sc = float(np.abs(np.linalg.pinv(j) @ np.asarray(w, float)).max()) or 1.0
+    w = np.asarray(w, float) / sc
+    lo = np.broadcast_to(np.asarray(lower, float), (n,)) / sc
+    hi = np.broadcast_to(np.asarray(upper, float), (n,)) / sc
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
+    h.setOptionValue("time_limit", 5.0)  # HiGHS's QP can stall on a degenerate face
     for opt in ("primal_feasibility_tolerance", "dual_feasibility_tolerance"):
         h.setOptionValue(opt, 1e-10)
     inf = highspy.kHighsInf
@@ -112,8 +116,9 @@ def qp_box_norm(j, w, lower, upper, scales=None):
     h.passHessian(hess)
     h.run()
     if h.getModelStatus() == highspy.HighsModelStatus.kOptimal:
-        return np.asarray(h.getSolution().col_value, float)
-    return _cvxopt_min_norm(j, w, lo, hi, c)
+        return np.asarray(h.getSolution().col_value, float) * sc
+    x = _cvxopt_min_norm(j, w, lo, hi, c)
+    return None if x is None else x * sc
 
 
 def _cvxopt_min_norm(j, w, lo, hi, c):

@@ -22,6 +22,7 @@ import pkmtorque as pk
 from lp_oracle import lp_minmax, qp_min_norm
 from pkmtorque import studies
 from pkmtorque.distribution import _engine, distribute
+from pkmtorque.errors import SingularityError
 
 EXAMPLES = int(os.environ.get("PKMTORQUE_EXAMPLES", "150"))
 SETTINGS = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
@@ -236,3 +237,57 @@ def test_symmetric_legs_give_a_segment_and_its_min_norm_point():
     d = distribute(j, w)
     assert d.tau[0] == pytest.approx(d.tau[1], abs=1e-12)  # the symmetric split
     check_min_norm(j, w, d)
+
+
+@pytest.mark.parametrize("shape", [(3, 5), (6, 8), (6, 12), (2, 6)])
+@pytest.mark.parametrize("bounded", [False, True])
+def test_single_lp_path_keeps_the_exact_rank_verdict(shape, bounded):
+    """The lean single route screens the rank from its own factorisation: cond 1e10 is
+    solved there or deferred, cond 1e13 is singular, as on the batched route."""
+    m, n = shape
+    rng = np.random.default_rng(9)
+
+    def with_cond(c):
+        u = np.linalg.qr(rng.normal(size=(m, m)))[0]
+        v = np.linalg.qr(rng.normal(size=(n, n)))[0]
+        return u @ np.diag(np.geomspace(1, 1 / c, m)) @ v[:m]
+
+    w = rng.normal(size=m)
+
+    def bounds(j):  # wide (not binding), on the bounded route all the same
+        b = 10.0 * np.abs(np.linalg.pinv(j) @ w).max()
+        return {"lower": np.full(n, -b), "upper": np.full(n, b)} if bounded else {}
+
+    for c in (1.0, 1e4, 1e10):  # at 1e10 double precision leaves ~1e-6 of the optimum
+        j = with_cond(c)
+        d = distribute(j, w, **bounds(j))
+        eps = 1e-5 if c > 1e8 else 1e-9
+        assert d.feasible and d.is_optimal(eps)  # the certificate, from the data
+        ref = lp_minmax(j, w)  # HiGHS itself may give up at cond 1e10
+        assert ref is None or d.objective == pytest.approx(ref, rel=eps)
+    j = with_cond(1e13)
+    with pytest.raises(SingularityError) as exc:
+        distribute(j, w, **bounds(j))
+    assert exc.value.kind == "actuation"
+
+
+@pytest.mark.parametrize("shape", [(3, 5), (2, 4), (3, 6), (6, 8), (6, 12), (4, 7)])
+def test_near_singular_j_is_solved_in_null_space_coordinates(shape, monkeypatch):
+    """cond(j) = 1e10: DAQP cannot settle the LP with nearly dependent equality rows; the
+    null-space formulation does (it used to come back 'infeasible' with tau = 0)."""
+    m, n = shape
+    rng = np.random.default_rng(21)
+    js = []
+    for _ in range(12):
+        u = np.linalg.qr(rng.normal(size=(m, m)))[0]
+        v = np.linalg.qr(rng.normal(size=(n, n)))[0]
+        js.append(u @ np.diag(np.geomspace(1, 1e-10, m)) @ v[:m])
+    js, ws = np.stack(js), rng.normal(size=(12, m))
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("HiGHS was needed")
+
+    monkeypatch.setattr(_engine, "linprog_solve", forbidden)
+    d = distribute(js, ws)
+    assert d.feasible.all() and d.is_optimal(1e-5).all()
+    assert np.all(d.residual <= 1e-9 * np.abs(js).max() * d.max_abs * n)

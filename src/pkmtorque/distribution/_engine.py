@@ -25,8 +25,10 @@ tau, the dual lower bound from the raw data and the polished multipliers (``y`` 
 must keep their sides. The per-call cost (about 5-15 us for 6 x 8 to 6 x 12) is mostly the
 wrapper's; in the efforts no null-space basis is needed, so one formulation serves the batch
 and the single call (:mod:`.minmax_single`) alike. HiGHS costs 0.4-3 ms per call here (model
-setup dominates these tiny LPs) and is kept as the last resort, after the least-violation LP
-has told an infeasible configuration from a hard one.
+setup dominates these tiny LPs) and is kept as the last resort. Configurations whose LP DAQP
+does not settle (j near singular: its equality rows nearly dependent) are solved again in
+null-space coordinates (:mod:`._reduced`, no equality rows), which also tells an infeasible
+configuration from a hard one.
 
 ``unique``: a polished vertex whose pinned rows all carry strictly positive multipliers (each
 at least 1e-6 of their sum) is the only optimal point (complementary slackness pins every
@@ -55,6 +57,7 @@ from ._batch import (
     unit_rows,
 )
 from ._leastnorm import least_norm, least_norm_qp, least_violation
+from ._reduced import minmax_reduced
 from ._solvers import BIG, daqp_loop, linprog_solve
 
 __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows"]
@@ -96,13 +99,17 @@ def minmax(j, w, s, lo, hi, tol: float, _retry: bool = True) -> Solved:
     return out
 
 
-def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
+def _minmax_chunk(j, w, s, lo, hi, tol, sig=None) -> Solved:
+    """One chunk of :func:`minmax`; ``sig`` a per-configuration scale of the optimum (default
+    the cheap lower bound of :func:`._batch.t_scale`). What DAQP does not settle here goes to
+    the null-space formulation (:mod:`._reduced`), and what that does not settle to HiGHS."""
     K, m, n = j.shape
     nv = n + 1
     bounded = bool(np.isfinite(lo).any() or np.isfinite(hi).any())
     ns = n if bounded else 0  # simple bounds on x only where there are bounds (DAQP is faster)
     Aeq, weq, rho = unit_rows(j * s, w)
-    sig = t_scale(Aeq, weq, bound_scale(lo, hi, s))
+    if sig is None:
+        sig = t_scale(Aeq, weq, bound_scale(lo, hi, s))
     xs = s * sig[:, None]  # tau = x * xs
     r1, r2 = ns + m, ns + m + n
     nc = r2 + n
@@ -123,15 +130,16 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
     X, L, F = daqp_loop(None, f, Af[:, ns:], bu, bl, sense)
     X, L, basic, ws = _polish(Af, bu, bl, X, L, F >= 0, m, ns)
     opt = (F >= 0) & primal_ok(j, w, X[:, :n] * xs, lo, hi)
-    infeasible = np.zeros(K, bool)
     # DAQP did not settle, found the bounds infeasible, or claims an optimum its point does
-    # not support: the least violation tells infeasible from hard, HiGHS solves the hard ones
+    # not support: the null-space formulation tells infeasible from hard, HiGHS the rest
     hard = np.flatnonzero(~opt)
-    lv = None
-    if hard.size:
-        lv = least_violation(j[hard], w[hard], lo[hard], hi[hard])
-        infeasible[hard[~lv.feasible]] = True
-        for k in hard[lv.feasible]:
+    red = None
+    if hard.size:  # the same problem in null-space coordinates (no equality rows)
+        red = minmax_reduced(j[hard], w[hard], s, lo[hard], hi[hard], tol)
+        # last resort, HiGHS: where no formulation gave an optimum (an uncertified one at
+        # cond(j) ~ 1e10 stays: no double-precision method certifies it to 1e-9)
+        for i in np.flatnonzero(np.isnan(red.lower_bound) & red.feasible):
+            k = hard[i]
             x, _ = linprog_solve(f, Af[k, ns:], bu[k], bl[k])
             if (
                 x is not None
@@ -140,8 +148,6 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
                 )[0]
             ):
                 X[k], L[k], opt[k] = x, _multipliers(Af[k], bu[k], bl[k], x, f), True
-            else:
-                infeasible[k] = True  # borderline: the least violation, then minmax's retry
         basic &= opt
 
     out = Solved.empty(K, n)
@@ -164,10 +170,9 @@ def _minmax_chunk(j, w, s, lo, hi, tol) -> Solved:
             t, u, ok = _tie_break(j[tie], w[tie], s, lo[tie], hi[tie], sig[tie], t_hat)
             out.tau[tie[ok]] = t[ok]
             out.unique[tie] = u & ok
-    if infeasible.any():
-        rows = np.flatnonzero(infeasible[hard])
-        lv.feasible[rows] = False  # borderline ones included (minmax retries them)
-        out.put(hard[rows], lv.take(rows))
+    if red is not None:  # the null-space answers, where HiGHS did not replace them
+        keep = ~opt[hard]
+        out.put(hard[keep], red.take(keep))
     return out
 
 

@@ -26,7 +26,8 @@ from ._batch import (
     unit_rows,
 )
 from ._boxnorm import box_least_norm
-from ._solvers import BIG, daqp_loop, linprog_solve
+from ._reduced import least_violation_reduced
+from ._solvers import BIG, daqp_loop
 
 __all__ = ["least_norm_qp", "least_norm", "least_violation"]
 
@@ -183,16 +184,18 @@ def least_violation(j, w, lo, hi) -> Solved:
     f = np.zeros(nv)
     f[n] = 1.0
     X, _, F = daqp_loop(None, f, Af, bu, bl, sense)
-    for k in np.flatnonzero(F < 0):
-        x, _ = linprog_solve(f, Af[k], bu[k], bl[k])
-        if x is not None:
-            X[k], F[k] = x, 1
     out = Solved.empty(K, n)
     tv = X[:, :n] * s2
-    viol = np.maximum(np.maximum(lo - tv, tv - hi).max(axis=1), 0.0)
-    scale = np.maximum(np.abs(tv).max(axis=1), 1e-300)
-    out.feasible = viol <= FEAS * scale
-    out.tau = np.clip(tv, lo, hi)
-    out.violation = np.where(out.feasible, 0.0, viol)
-    out.checked = F >= 0
+    # a point that misses j tau = w is no answer (near-dependent rows of j): the same LP
+    # without equality rows, in null-space coordinates
+    good = (F >= 0) & primal_ok(j, w, tv, np.full(n, -np.inf), np.full(n, np.inf))
+    if not good.all():
+        k = np.flatnonzero(~good)
+        out.put(k, least_violation_reduced(j[k], w[k], lo[k], hi[k]))
+    k = np.flatnonzero(good)
+    viol = np.maximum(np.maximum(lo[k] - tv[k], tv[k] - hi[k]).max(axis=1), 0.0)
+    scale = np.maximum(np.abs(tv[k]).max(axis=1), 1e-300)
+    out.feasible[k] = viol <= FEAS * scale
+    out.tau[k] = np.clip(tv[k], lo[k], hi[k])
+    out.violation[k] = np.where(out.feasible[k], 0.0, viol)
     return out

@@ -22,7 +22,6 @@ import numpy as np
 from ._linalg import FACE_RTOL, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS
 
-_SCREEN = 1e-8  # as _linalg: a guaranteed sigma_min/sigma_max above this is full rank
 _SUPPORT = 1e-6  # as _engine: a working-set multiplier below this share is not binding
 
 __all__ = ["single_any"]
@@ -287,19 +286,6 @@ def _single_lp(j, w, s, lo, hi, tol):
     Af = Af0.copy()
     Aeq = Af[ns : ns + m, :n]
     np.divide(js, rho[:, None], out=Aeq)
-    # rank screen: sigma_min / sigma_max of the unit-row Aeq is at least
-    # sqrt(det(Aeq Aeq^T)) / m^(m/2) (Cholesky); j = D Aeq S^-1 scales that by the spreads of
-    # the row norms D and the weights S at most
-    c, info = _potrf(Aeq @ Aeq.T)
-    if info:
-        return None
-    rl = rho.tolist()
-    vol = math.prod(c.diagonal().tolist()) * min(rl) / max(rl) / m ** (m / 2)
-    if s is not None:
-        sl_ = s.tolist()
-        vol *= min(sl_) / max(sl_)
-    if not vol >= _SCREEN:
-        return None  # maybe singular: the exact tests decide
     weq = w / rho
     # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
     # t* >= max |weq| / sqrt(n): the LP's numbers are O(1)
@@ -331,8 +317,21 @@ def _single_lp(j, w, s, lo, hi, tol):
     else:
         rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
         rhs[:m] = rhs_eq
-    z, info = _gesv(Af[idx], rhs)[2:]
+    lu, _, z, info = _gesv(Af[idx], rhs)
     if info:
+        return None
+    # rank screen from that factorisation: the working set M holds [Aeq 0] as rows, so
+    # sigma_min(Aeq) >= sigma_min(M) >= |det M| / ||M||_F^n, with sigma_max(Aeq) <= sqrt(m)
+    # (unit rows) and ||M||_F^2 <= m + 2 (r + 1); j = D Aeq S^-1 widens the ratio by the
+    # spreads of the row norms D and the weights S at most. Above the library's singular
+    # threshold the verdict is the exact one; below, the exact tests decide
+    rl = rho.tolist()
+    ratio = abs(math.prod(lu.diagonal().tolist())) * min(rl) / max(rl)
+    ratio /= math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)
+    if s is not None:
+        sl_ = s.tolist()
+        ratio *= min(sl_) / max(sl_)
+    if not ratio >= SINGULAR_RTOL:
         return None
     # checks: the multipliers are all binding (a single optimal point) and certify the
     # optimum from the data; feasibility follows from the recomputed objective (a row
@@ -379,14 +378,6 @@ def _gesv(a, b):
     global _gesv
     _gesv = lapack.dgesv
     return _gesv(a, b)
-
-
-def _potrf(a):
-    from scipy.linalg import lapack
-
-    global _potrf
-    _potrf = lapack.dpotrf
-    return _potrf(a)
 
 
 def _gesdd(j):
