@@ -145,6 +145,36 @@ def bare_daqp(f, A, bu, bl, sense) -> float:
     return float(fval) if flag >= 0 else np.nan
 
 
+def bundled_paths(repeat: int, highs) -> list:
+    """The bundled spatial study paths (Stewart: an optimal segment at every sample, dual
+    arm: r = 6), distributed as the studies do, against the per-configuration baselines."""
+    import pkmtorque as pk
+    from pkmtorque import studies
+
+    out = []
+    for name in ("stewart8", "dual_ur5"):
+        mech = pk.load(name)
+        spec = studies.study_spec(mech)
+        path, _ = spec.build_path(mech)
+        js = np.asarray(pk.track(mech, path.poses).j)
+        ws = np.ascontiguousarray(np.broadcast_to(np.asarray(spec.wrench, float), js.shape[:2]))
+        N, m, n = js.shape
+        d = distribute(js, ws)
+        t = best_of(lambda js=js, ws=ws: distribute(js, ws), repeat) / N
+        inf = np.full(n, np.inf)
+        items = [(js[k], ws[k], -inf, inf) for k in range(N)]
+        t_sp, ref = per_call(scipy_highs, items)
+        t_hs, _ = per_call(highs, items)
+        t_dq, _ = per_call(bare_daqp, daqp_problems(js, ws, -inf, inf))
+        ref = np.asarray(ref)
+        err = float(np.max(np.abs(d.objective - ref) / ref))
+        case = f"{name} study path ({N} samples, {m}x{n})"
+        share = f"unique {d.unique.mean():.0%}"
+        out.append((case, "batched", t, None, t_sp, t_hs, t_dq, err,
+                    float(np.mean(d.is_optimal(1e-9))), share))  # fmt: skip
+    return out
+
+
 def best_of(fn, repeat: int) -> float:
     best = np.inf
     for _ in range(repeat):
@@ -173,6 +203,7 @@ def main() -> None:
     ap.add_argument("--singles", type=int, default=500, help="unbatched calls timed")
     ap.add_argument("--repeat", type=int, default=5, help="best of this many batched runs")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-paths", action="store_true", help="skip the bundled study paths")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     highs = HighsDirect()
@@ -219,10 +250,13 @@ def main() -> None:
                          share))  # fmt: skip
         assert err_hs < 1e-7, f"the two HiGHS baselines disagree by {err_hs:.1e}"
 
+    if not args.no_paths:
+        rows += bundled_paths(args.repeat, highs)
+
     print(
         "| case | call | minmax [us/config] | target | scipy HiGHS [us] | highspy [us] "
         "| bare DAQP [us] | speed-up vs scipy / highspy | max rel. diff | certified "
-        "| feasible / binding |"
+        "| feasible / binding (bounds) |"
     )
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for case, mode, t, target, t_sp, t_hs, t_dq, err, cert, share in rows:
