@@ -247,8 +247,8 @@ def test_named_limits_for_a_prismatic_actuator(capsys):
 
 def test_a_method_that_ignores_limits_is_not_called_infeasible(capsys):
     argv = ["distribute", "stewart8", "--wrench", "0,0,100,0,0,0", "--limits", "P1=2"]
-    code, _, err = run(capsys, *argv, "--method", "minnorm")
-    assert code == 1 and "minnorm ignores limits" in err
+    code, _, err = run(capsys, *argv, "--method", "nonredundant")
+    assert code == 1 and "nonredundant ignores limits" in err
     assert "--method minmax holds this wrench within them" in err
     assert "no torques within the limits" not in err
 

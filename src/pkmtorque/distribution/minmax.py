@@ -1,57 +1,62 @@
 """Exact min-max torque distribution: minimise ``max_i |tau_i| / s_i`` s.t. ``j tau = w``.
 
-Route, and why. Every solution is ``tau = a + N c`` with ``a = pinv(j) w`` and N an
-orthonormal null-space basis (n, r). Unlike the paper's particular solution this needs no
+Two routes, and why. Every solution is ``tau = a + N c`` with ``a = pinv(j) w`` and N an
+orthonormal null-space basis (n, r); unlike the paper's particular solution this needs no
 square sub-matrix, so it exists wherever j has full row rank. In ``c`` the objective is the
 upper envelope of the 2n hyperplanes ``±(q_i + g_i.c)``, ``q = a/s``, ``g_i = N_i/s_i``. The
 LP dual, ``max q.u`` s.t. ``sum_i u_i g_i = 0``, ``||u||_1 <= 1``, has as vertices the
 *circuits* of the rows g_i (generically r + 1 rows; coefficients mu = signed r x r minors),
-which in wrench space are the facet normals of the zonotope ``j W [-1, 1]^n``. So, exactly and
-in closed form::
+which in wrench space are the facet normals of the zonotope ``j W [-1, 1]^n``::
 
     t* = max over (r+1)-subsets T of |sum_{l in T} mu_l q_l| / sum_{l in T} |mu_l|
 
-This is a finite enumeration of C(n, r + 1) small determinants, vectorised over the batch: no
-iteration and no solver tolerance, so "exact" means exact up to rounding (agreement with HiGHS
-~1e-12 relative on well-conditioned j). The optimal c follows from the best circuit: its r + 1
-lines are active, an (r+1) x (r+1) linear system. Per case:
+1. Closed forms, vectorised over the batch, where that enumeration is small (no iteration,
+   no solver tolerance; agreement with HiGHS ~1e-12 relative on well-conditioned j):
 
-* r = 1, m in (2, 3) (planar mechanisms): t* is the facet formula on cross products of the
-  columns (:class:`._linalg.PlanarFactor`), the null vector and pinv solution come from the
-  maximal minors; samples too ill-conditioned for minors go to the Householder route.
-* r = 1, other m: pairs of lines (i rising, k falling), Householder QR of j^T.
-* r = 2: triples, 2 x 2 cross products of the rows of G.
-* r >= 3: (r+1)-subsets with batched determinants while C(n, r+1)(r+1) <= 4000.
-* Bounds, r = 1: they cut c to an interval; the optimum is the unconstrained one if it meets
-  that interval, else the nearest end point (f is convex in c). Infeasible bounds (empty
-  interval): the smallest maximal violation, again a min-max of lines, in closed form.
-* Bounds, r >= 2: the unbounded optimum is kept if it meets the bounds; otherwise, like every
-  case the closed forms do not settle, the sample goes to the per-configuration exact solver of
-  :mod:`._general` (HiGHS LP with the same certificate, then an exact least-distance
-  tie-break). That part loops over configurations; everything above is vectorised.
+   * r = 0: the unique solution.
+   * r = 1, m in (2, 3) (planar mechanisms): the facet formula on cross products of the
+     columns (:class:`._linalg.PlanarFactor`); samples too ill-conditioned for minors go to
+     the Householder route. r = 1, other m: pairs of lines, Householder QR of j^T.
+   * Bounds, r = 1: they cut c to an interval; the optimum is the unconstrained one if it
+     meets that interval, else the nearest end point (f is convex in c). Infeasible bounds:
+     the smallest maximal violation, again a min-max of lines, in closed form.
+   * r = 2 without bounds: triples of rows of G, 2 x 2 cross products. With bounds the
+     unbounded optimum is kept where it meets them.
+
+2. The exact engine (:mod:`._engine`) for everything else: r >= 3 (C(n, r + 1) circuits of
+   r x r minors cost ~100 us per 6 x 9 configuration already), binding bounds for r >= 2,
+   degenerate optimal faces, a closed-form answer whose certificate does not close. Per
+   configuration one LP in the efforts, built vectorised and solved by DAQP (a compiled dual
+   active-set LP/QP solver, ~5-15 us a call), polished on its working set, checked against
+   the data and certified; a second QP for the tie-break where the optimum may not be a point.
+   DAQP rather than HiGHS: HiGHS costs 0.4-3 ms a call here (model setup dominates these
+   tiny LPs), DAQP a few microseconds, and an active-set method names the working set that
+   the polish and the uniqueness test need. HiGHS remains the last resort of the engine.
 
 Certificate. Every answer carries ``lower_bound = (w.y - sum h(mu)) / ||W (j^T y - mu)||_1``
-for the dual vector y of its active circuit (``_linalg.dual_bound``), computed from the data
-alone, hence a valid bound whatever went wrong. A closed-form answer is accepted only if its
-evaluated objective is within ``tol`` of its bound; otherwise the exact solver decides, and the
-better of the two answers is kept (cond(j) beyond ~1e9, where no double-precision method is
-accurate to 1e-9, is the practical case).
+for the dual vector y of its active circuit or working set (``_linalg.dual_bound``,
+``_batch.dual_bound_rows``), computed from the data alone, hence a valid bound whatever went
+wrong. A closed-form answer is accepted only if its evaluated objective is within ``tol`` of
+its bound; otherwise the engine decides, and the better of the two answers is kept.
 
 Tie-break. The optimal set is often a segment (symmetric legs, an actuator outside the null
 space); we return its minimum 2-norm point. As a is orthogonal to N, ``||tau||^2 = ||a||^2 +
 ||c||^2``: for r = 1 that is ``c = 0`` clipped to the optimal interval of c (widened by 1e-12
-relative against rounding); for r >= 2 a best circuit with all coefficients non-zero pins c to
-a point, and otherwise the exact solver computes the least-distance point of the face.
-``unique``: for r = 1, the optimal interval is narrower than 1e-6 relative; for r >= 2, every
-coefficient of the best circuit carries at least 1e-6 of its weight (else the exact solver
-tests whether the active constraints pin the point down).
+relative against rounding); for r = 2 a best circuit with all coefficients non-zero pins c to
+a point, unless a degenerate circuit (a zero coefficient) comes within rounding of it (rounding
+may then have ranked the end vertex of a segment first): those samples, like every other
+face, go to the engine's least-norm QP. ``unique``: for r = 1, the optimal interval is narrower
+than 1e-6 relative; for r = 2, every coefficient of the best circuit carries at least 1e-6 of
+its weight; in the engine, every pinned row of a nonsingular working set carries at least 1e-6
+of the multipliers, or the face at the least-norm point is tested directly.
 
 Infeasible bounds: ``tau`` is the point of smallest maximal bound violation on ``j tau = w``,
 clipped into the bounds (so it violates ``j tau = w`` instead, see ``residual``);
 ``violation`` is that smallest violation and ``lower_bound`` is NaN.
 
-A single unbatched configuration with r = 1 and no bounds takes :func:`_single_any`, the same
-closed forms on Python floats (numpy's ~1 us per call overhead dominates at that size).
+A single unbatched configuration takes :func:`.minmax_single.single_any`: the r = 1 closed
+forms on Python floats, or the engine's LP for one configuration with few array operations
+(numpy's ~1 us per operation dominates at that size).
 """
 
 from __future__ import annotations
@@ -59,21 +64,22 @@ from __future__ import annotations
 import dataclasses
 import functools
 import itertools
-import math
 
 import numpy as np
 
 from pkmtorque.errors import PkmError
 
-from . import _general
+from . import _engine
 from ._linalg import (
     FACE_RTOL,
     UNIQUE_RTOL,
     Factor,
     HouseholderFactor,
     PlanarFactor,
+    check_actuation,
     dual_bound,
     factor,
+    gram_screen,
 )
 from .minmax_single import single_any
 from .problem import MethodResult, Problem
@@ -82,8 +88,7 @@ from .registry import MethodRecord, register
 __all__ = ["minmax"]
 
 _SUPPORT_RTOL = 1e-6  # a circuit coefficient below this share of the weight counts as zero
-_CIRCUIT_LIMIT = 4000  # max C(n, r+1) * (r+1) minors per sample for the vectorised path
-_MINOR_CHUNK = 2_000_000  # elements per chunk of the r >= 3 minors array
+_TIE_RTOL = 1e-10  # circuit values this close are ties (rounding may order them either way)
 
 # Arrays below have the batch axis last: (n, N), (n, r, N), ...
 
@@ -198,8 +203,11 @@ def minmax(p: Problem) -> MethodResult:
 def _minmax(p: Problem) -> MethodResult:
     """:func:`minmax` on data of moderate magnitude."""
     N, n, r = p.N, p.n, p.r
-    f = factor(p)
     st = _State(N, n)
+    if r >= 3:  # no closed form: the rank test, then the engine for every sample
+        check_actuation(p, gram_screen(p))
+    else:
+        f = factor(p)
     if r == 0:
         _square(p, f, st)
     elif r == 1:
@@ -213,16 +221,19 @@ def _minmax(p: Problem) -> MethodResult:
             st.take(idx, st2)
     elif r == 2:
         _circuits2(p, f, st)
-    elif math.comb(n, r + 1) * (r + 1) <= _CIRCUIT_LIMIT:
-        _circuits(p, f, st)
     _certify(p, st)
-    for k in np.flatnonzero(~st.done):
-        o = _general.solve_one(p.j[k], p.w[k], p.lo, p.hi, p.s, p.has_bounds)
-        if st.cand[k] and o.feasible:  # both are valid: keep the better primal, larger bound
-            if np.max(np.abs(st.tau[:, k]) / p.s) <= np.max(np.abs(o.tau) / p.s):
-                o.tau, o.unique = st.tau[:, k].copy(), st.unique[k]
-            o.lower_bound = max(o.lower_bound, st.lb[k])
-        st.put(k, o.tau, o.lower_bound, o.unique, o.violation, certify=False)
+    rest = np.flatnonzero(~st.done)
+    if rest.size:  # everything the closed forms did not settle: the exact engine
+        o = _engine.minmax(p.j[rest], p.w[rest], p.s, p.lo, p.hi, p.tol)
+        keep = st.cand[rest] & ~o.checked & o.feasible  # a valid closed-form answer stays
+        if keep.any():
+            k = rest[keep]
+            mine = (np.abs(st.tau[:, k]) / p.s[:, None]).max(axis=0)
+            theirs = (np.abs(o.tau[keep]) / p.s).max(axis=1)
+            better = mine <= theirs
+            o.tau[np.flatnonzero(keep)[better]] = st.tau[:, k[better]].T
+            o.lower_bound[keep] = np.fmax(o.lower_bound[keep], st.lb[k])
+        st.put(rest, o.tau.T, o.lower_bound, o.unique, o.violation, certify=False)
     tau = np.ascontiguousarray(st.tau.T)
     return MethodResult(tau, st.lb, st.unique, st.viol if p.has_bounds else None)
 
@@ -470,6 +481,10 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     mb = [X[p12[best], cols], -X[p02[best], cols], X[p01[best], cols]]
     amin = np.minimum(np.minimum(np.abs(mb[0]), np.abs(mb[1])), np.abs(mb[2]))
     full = (db > thr) & (amin >= _SUPPORT_RTOL * db)
+    # another circuit within rounding of the best (a degenerate one, with a zero coefficient,
+    # would mean the optimal set may be a segment whose end vertex rounding ranked first):
+    # the engine (tie-break and face test) decides; generic data have no such ties
+    full &= (val >= (1.0 - _TIE_RTOL) * val[best, cols]).sum(axis=0) == 1
 
     # vertex: the three lines sig_l (q_l + g_l.c) = t of the circuit meet at t = |num| / den
     # (accurate: the dual value). Solve the two lines whose cross product |mu_l| is largest,
@@ -510,70 +525,6 @@ def _circuits2(p: Problem, f: Factor, st: _State) -> None:
     else:
         idx = np.flatnonzero(ok)
         st.put(idx, tau[:, idx], lb[idx], True)
-
-
-def _circuit_coefficients(G: np.ndarray, r: int) -> tuple[np.ndarray, np.ndarray]:
-    """For every (r+1)-subset T of the rows of G (N, n, r): the dependency mu (N, K, r+1).
-
-    mu_l = (-1)^l det(G_T without row l), so that sum_l mu_l g_{T_l} = 0 (Cramer).
-    """
-    n, N = G.shape[1], G.shape[0]
-    T, _ = _tables(n, r)
-    K = T.shape[0]
-    mu = np.empty((N, K, r + 1))
-    chunk = max(1, _MINOR_CHUNK // (K * (r + 1) * r * r))
-    others = [[x for x in range(r + 1) if x != l] for l in range(r + 1)]
-    for s0 in range(0, N, chunk):
-        GT = G[s0 : s0 + chunk][:, T, :]  # (c, K, r+1, r)
-        for l in range(r + 1):
-            mu[s0 : s0 + chunk, :, l] = (-1) ** l * np.linalg.det(GT[:, :, others[l], :])
-    return T, mu
-
-
-def _circuits(p: Problem, f: Factor, st: _State) -> None:
-    """Any r >= 3: the same enumeration with r x r determinants (batch axis first here)."""
-    s = p.s
-    Nb = f.null.transpose(2, 0, 1)  # (N, n, r)
-    a = f.a.T
-    N, n, r = Nb.shape
-    rows = np.arange(N)
-    G = Nb / s[None, :, None]
-    q = a / s
-    T, mu = _circuit_coefficients(G, r)
-    num = np.einsum("kcl,kcl->kc", mu, q[:, T])
-    den = np.abs(mu).sum(axis=2)
-    gmax = np.sqrt(np.einsum("kir,kir->ki", G, G).max(axis=1))
-    valid = den > 1e-12 * gmax[:, None] ** r
-    with np.errstate(divide="ignore", invalid="ignore"):
-        best = np.where(valid, np.abs(num) / den, -1.0).argmax(axis=1)
-    mb, nb, db = mu[rows, best], num[rows, best], den[rows, best]
-    Tb = T[best]
-    full = valid[rows, best] & ((np.abs(mb) / db[:, None]).min(axis=1) >= _SUPPORT_RTOL)
-    idx = np.flatnonzero(full)
-    if idx.size == 0:
-        return
-    eps = _sign(nb[idx])
-    sig = eps[:, None] * _sign(mb[idx])
-    Ti = Tb[idx]
-    # the r+1 lines of the circuit are active at t = |num| / den (the dual value): solve the
-    # r of them whose minor |mu_l| is largest, sig_l g_l.c = t - sig_l q_l (as in _circuits2)
-    tv = np.abs(nb[idx]) / db[idx]
-    keep = np.argsort(np.abs(mb[idx]), axis=1)[:, :r]  # drop the line of largest |mu|
-    kl = np.take_along_axis(Ti, keep, axis=1)
-    sk = np.take_along_axis(sig, keep, axis=1)
-    M = sk[:, :, None] * G[idx[:, None], kl]
-    try:
-        sol = np.linalg.solve(M, (tv[:, None] - sk * q[idx[:, None], kl])[:, :, None])[:, :, 0]
-    except np.linalg.LinAlgError:  # pragma: no cover - |mu_l| > 0 makes M regular
-        return
-    tau = (a[idx] + np.einsum("kir,kr->ki", Nb[idx], sol[:, :r])).T
-    z = np.zeros((n, N))
-    z[Ti.T, idx] = (eps[:, None] * mb[idx] / (s[Ti] * db[idx, None])).T
-    lb = dual_bound(p, f, f.dual(z))[idx]
-    if p.has_bounds:
-        ok = _in_bounds(p, tau)
-        idx, tau, lb = idx[ok], np.clip(tau[:, ok], p.lo[:, None], p.hi[:, None]), lb[ok]
-    st.put(idx, tau, lb, True)
 
 
 register(

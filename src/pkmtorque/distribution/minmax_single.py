@@ -1,10 +1,16 @@
-"""Min-max for one unbatched configuration, r = 1, no bounds: the closed forms of
-:mod:`.minmax` on Python floats.
+"""Min-max for one unbatched configuration: the lean routes of :mod:`.minmax`.
 
-Per-call numpy overhead (~1 us per operation) dominates problems this small, so these run the
-same algorithm (planar facet formula, or pairs of lines after one LAPACK SVD, the interval
-tie-break, the dual certificate) on plain floats. Every function returns ``None`` where the
-general route must decide (rank deficiency, non-finite input, a certificate gap).
+Per-call numpy overhead (~1 us per operation) dominates problems this small, so
+
+* r = 1 without bounds runs the closed forms (planar facet formula, or pairs of lines after
+  one LAPACK SVD, the interval tie-break, the dual certificate) on plain floats;
+* everything else (r >= 2, or bounds) is the engine's LP (:mod:`._engine`) for one
+  configuration with as few array operations as possible: one DAQP call, the working set
+  polished by two LAPACK solves, the dual bound from the data.
+
+Every function returns ``None`` where the batched route must decide (rank deficiency or a
+screen that cannot rule it out, non-finite input, a certificate gap, an optimal set that may
+be more than a point: the tie-break lives there).
 """
 
 from __future__ import annotations
@@ -14,6 +20,9 @@ import math
 import numpy as np
 
 from ._linalg import FACE_RTOL, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
+from ._solvers import BIG, DAQP_SETTINGS
+
+_SUPPORT = 1e-6  # as _engine: a working-set multiplier below this share is not binding
 
 __all__ = ["single_any"]
 
@@ -200,7 +209,7 @@ def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
         return None
     ej = math.frexp(jm)[1]
     ew = math.frexp(wm / jm)[1] if wm > 0.0 else 0  # tau ~ w / j
-    out = single_any(np.ldexp(j, -ej), np.ldexp(w, -ej - ew), s, tol)
+    out = single_any(np.ldexp(j, -ej), np.ldexp(w, -ej - ew), s, None, None, tol)
     if out is None:
         return None
     tau, lb, unique = out
@@ -210,18 +219,165 @@ def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
     return tau, math.ldexp(lb, ew), unique
 
 
-def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
-    """The ``single`` hook: planar closed form, else the SVD variant, for r = 1 only."""
+def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: float):
+    """The ``single`` hook: r = 1 closed forms without bounds, else the lean LP."""
     m, n = j.shape
-    if n != m + 1:
-        return None
     if s is not None:
         sl = s.tolist()
         if not 1e-30 < min(sl) <= max(sl) < 1e30:
             return None  # the general route normalises the weights
+    if n != m + 1 or lo is not None:
+        return _single_lp(j, w, s, lo, hi, tol) if n > m else None
     if m in (2, 3):
         return _single_planar(j, w, s, tol)
     return _single(j, w, s, tol)
+
+
+_LP: dict = {}  # (m, n, bounded) -> the constant parts of the LP
+
+
+def _lp_template(m: int, n: int, bounded: bool):
+    """The LP of :func:`._engine._minmax_chunk` for one shape, without its data."""
+    nv = n + 1
+    ns = n if bounded else 0
+    r1, r2 = ns + m, ns + m + n
+    nc = r2 + n
+    Af = np.zeros((nc, nv))
+    i = np.arange(n)
+    if bounded:
+        Af[i, i] = 1.0
+    Af[r1 + i, i] = 1.0
+    Af[r1:r2, n] = -1.0
+    Af[r2 + i, i] = 1.0
+    Af[r2:, n] = 1.0
+    bu, bl = np.zeros(nc), np.zeros(nc)
+    bl[r1:r2], bu[r2:] = -BIG, BIG
+    sense = np.zeros(nc, np.int32)
+    sense[ns:r1] = 5
+    f = np.zeros(nv)
+    f[n] = 1.0
+    eq = np.zeros(nc, bool)
+    eq[ns:r1] = True
+    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq, np.ones(n), np.zeros(nv))
+    return out
+
+
+def _single_lp(j, w, s, lo, hi, tol):
+    """One configuration, any r >= 1, bounds or not: the engine's min-max LP, lean.
+
+    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible
+    (reductions of these short vectors are done on Python lists: numpy's reductions cost more
+    than the work here).
+
+    Returns:
+        (tau list, lower_bound, True) for a certified optimum that is the only optimal point,
+        else None.
+    """
+    m, n = j.shape
+    bounded = lo is not None
+    jm = max(map(abs, j.ravel().tolist()))
+    if not 1e-50 < jm < 1e50:
+        return None  # the batched route scales the data first
+    Af0, bu0, bl0, sense, f, ns, eq, ones, z0 = _LP.get((m, n, bounded)) or _lp_template(
+        m, n, bounded
+    )
+    js = j if s is None else j * s
+    rho = np.sqrt((js * js) @ ones)
+    Af = Af0.copy()
+    Aeq = Af[ns : ns + m, :n]
+    np.divide(js, rho[:, None], out=Aeq)
+    weq = w / rho
+    # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
+    # t* >= max |weq| / sqrt(n): the LP's numbers are O(1)
+    sig = max(map(abs, weq.tolist()))
+    if not 0.0 < sig < math.inf:
+        return None  # w = 0 or non-finite: the batched route
+    bu, bl = bu0.copy(), bl0.copy()
+    rhs_eq = weq / sig
+    bu[ns : ns + m] = rhs_eq
+    bl[ns : ns + m] = rhs_eq
+    xs = sig if s is None else s * sig
+    if bounded:
+        with np.errstate(over="ignore"):  # a bound beyond 1e308 / xs is none
+            np.minimum(hi / xs, BIG, out=bu[:n])
+            np.maximum(lo / xs, -BIG, out=bl[:n])
+    x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
+    if flag < 0:
+        return None
+    lam = info["lam"]
+    act = lam != 0
+    act[ns : ns + m] = True
+    idx = act.nonzero()[0]
+    if idx.size != n + 1:
+        return None  # degenerate working set: the batched route polishes and ties-break
+    # polish: the working set solved again as a square system (pinned rows: 0, or a bound)
+    if bounded:
+        side = np.where(lam > 0, bu, bl)
+        rhs = side[idx]
+    else:
+        rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
+        rhs[:m] = rhs_eq
+    lu, _, z, info = _gesv(Af[idx], rhs)
+    if info:
+        return None
+    # rank screen from that factorisation: the working set M holds [Aeq 0] as rows, so
+    # sigma_min(Aeq) >= sigma_min(M) >= |det M| / ||M||_F^n, with sigma_max(Aeq) <= sqrt(m)
+    # (unit rows) and ||M||_F^2 <= m + 2 (r + 1); j = D Aeq S^-1 widens the ratio by the
+    # spreads of the row norms D and the weights S at most. Above the library's singular
+    # threshold the verdict is the exact one; below, the exact tests decide
+    rl = rho.tolist()
+    ratio = abs(math.prod(lu.diagonal().tolist())) * min(rl) / max(rl)
+    ratio /= math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)
+    if s is not None:
+        sl_ = s.tolist()
+        ratio *= min(sl_) / max(sl_)
+    if not ratio >= SINGULAR_RTOL:
+        return None
+    # checks: the multipliers are all binding (a single optimal point) and certify the
+    # optimum from the data; feasibility follows from the recomputed objective (a row
+    # |x_i| <= t broken would exceed the bound), the clip into the bounds and the caller's
+    # residual test (a bound broken would miss j tau = w after the clip)
+    al = lam.tolist()
+    lp = [abs(x) for x in al[:ns] + al[ns + m :] if x]  # the pinned rows' multipliers
+    if not (len(lp) == n + 1 - m and min(lp) >= _SUPPORT * sum(lp)):
+        return None
+    tau = z[:n] * xs
+    y = lam[ns : ns + m] / -rho
+    lam_t = y @ j
+    num = float(w @ y)
+    if bounded:
+        tau = np.minimum(np.maximum(tau, lo), hi)
+        # mu = lam / s on the bounds; h(mu) = sum mu_i (upper_i or lower_i) is
+        # sig * sum lam_i (bu_i or bl_i) in the LP's units (lam is 0 on an absent bound)
+        lam_t -= lam[:n] if s is None else lam[:n] / s
+        num -= sig * float(lam[:n] @ side[:n])
+    tl = tau.tolist()
+    if s is None:
+        dd = float(np.abs(lam_t) @ ones)
+        obj = max(map(abs, tl))
+    else:
+        dd = float(np.abs(lam_t) @ s)
+        obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
+    lb = num / dd if dd > 0.0 else 0.0
+    if not (math.isfinite(lb) and obj - lb <= tol * obj):
+        return None
+    return tl, max(lb, 0.0), True
+
+
+def _solve(*args, **kwargs):
+    import daqp
+
+    global _solve
+    _solve = daqp.solve  # bind once
+    return _solve(*args, **kwargs)
+
+
+def _gesv(a, b):
+    from scipy.linalg import lapack
+
+    global _gesv
+    _gesv = lapack.dgesv
+    return _gesv(a, b)
 
 
 def _gesdd(j):
