@@ -154,5 +154,7 @@ def test_cli_says_plainly_that_nonredundant_ignores_the_limits(capsys):
     assert code == 1 and err.count("\n") == 1
     assert "nonredundant torques break the limits" in err and "ignores limits" in err
     # the hint is honest: it names a bounded method only where that one holds the wrench
-    held = distribute(mech.actuation_matrix(mech.q0), [-1.0, -1.0, 0.0], lower=-float(cap), upper=float(cap))
+    held = distribute(
+        mech.actuation_matrix(mech.q0), [-1.0, -1.0, 0.0], lower=-float(cap), upper=float(cap)
+    )
     assert ("--method minmax holds" in err) == bool(held.feasible)

@@ -134,3 +134,27 @@ def test_smooth_in_the_trajectory_report_json_and_figures(capsys, tmp_path):
     assert st.max_abs["smooth"] <= (1 + DEFAULT_MARGIN) * st.max_abs["minmax"] * (1 + 1e-12)
     legend = [t.get_text() for t in plots.figure_profiles(st).legends[0].get_texts()]
     assert "smooth min-max" in legend
+
+
+def test_the_path_commands_take_the_margin(capsys):
+    base = ["trajectory", "4rrr", "--circle", "0.12,0.06,0.04", "--samples", "90",
+            "--wrench=-1,-1,0", "--json"]  # fmt: skip
+    peaks = {}
+    for margin in ("0", "0.1"):
+        code = main([*base, "--methods", "minmax,smooth", "--margin", margin])
+        out, err = capsys.readouterr()
+        assert code == 0, err
+        data = json.loads(out)
+        assert data["margin"] == float(margin)
+        peaks[margin] = data["max_abs"]
+    mm = peaks["0"]["minmax"]
+    assert peaks["0"]["smooth"] == pytest.approx(mm, rel=1e-9)
+    assert mm * 1.02 < peaks["0.1"]["smooth"] <= 1.1 * mm * (1 + 1e-12)
+    # a margin without a method that takes one, or out of range: one line naming the option
+    for extra in (
+        ["--methods", "minmax", "--margin", "0.1"],
+        ["--methods", "smooth", "--margin", "-1"],
+    ):
+        code = main([*base, *extra])
+        _, err = capsys.readouterr()
+        assert code == 2 and err.startswith("error: --margin:") and err.count("\n") == 1

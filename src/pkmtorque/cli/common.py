@@ -59,6 +59,7 @@ OPTIONS: dict[str, tuple[str, ...]] = {
     "end_effector": ("--end-effector",),
     "task": ("--task",),
     "method": ("--method", "--methods"),
+    "margin": ("--margin",),
     "methods": ("--methods", "--method"),
     "lower": ("--limits",),
     "upper": ("--limits",),

@@ -182,6 +182,14 @@ def path_args(p: argparse.ArgumentParser) -> None:
         metavar="M1,M2,...",
         help=f"distribution methods (default nonredundant,minnorm,minmax; {methods_help()})",
     )
+    p.add_argument(
+        "--margin",
+        type=float,
+        default=None,
+        metavar="M",
+        help="for the smooth method: its allowed relative excess over the path's min-max "
+        "peak (default 0.02, i.e. 2 %%)",
+    )
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -261,11 +269,11 @@ def _held_note(path_info: dict, args) -> str:
     )
 
 
-def _run(mech, path, info, wrench, methods, progress, label="", gravity=None):
+def _run(mech, path, info, wrench, methods, progress, label="", gravity=None, margin=None):
     from ..studies import run_path
 
     check_memory(mech, len(path), len(methods))
-    kw = {"info": info, "label": label, "gravity": gravity}
+    kw = {"info": info, "label": label, "gravity": gravity, "margin": margin}
     return run_path(mech, path, wrench, methods, progress, **kw)
 
 
@@ -405,7 +413,7 @@ def cmd_trajectory(args) -> int:
         w = parse_vector(args.wrench, "--wrench", len(mech.task), mech.wrench_components)
         gravity = parse_gravity(mech, args.gravity)
         path, info = build_path(mech, args)
-        st = _run(mech, path, info, w, methods, bar, gravity=gravity)
+        st = _run(mech, path, info, w, methods, bar, gravity=gravity, margin=args.margin)
         outputs: dict[str, str] = {}
         if not _infeasible(st):
             # everything staged in temporary files first; then every rename, or none
@@ -527,7 +535,7 @@ def cmd_report(args) -> int:
     gravity = parse_gravity(mech, args.gravity)
     path, info = build_path(mech, args)
     bar = args.progress_bar
-    st = _run(mech, path, info, w, methods, bar, gravity=gravity)
+    st = _run(mech, path, info, w, methods, bar, gravity=gravity, margin=args.margin)
     # SI (N·m or N, as the actuators are): N·mm only beside the paper's values (reproduce)
     scale, unit = 1.0, st.unit
     ref = st.best()

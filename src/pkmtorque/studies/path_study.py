@@ -151,6 +151,7 @@ class PathStudy:
             (:class:`pkmtorque.dynamics.LoopForces`), where computed.
         duty: method -> the duty figures along a timed path (:class:`pkmtorque.dynamics.Duty`).
         static_max_abs: method -> the peak without inertia (gravity only), on a timed path.
+        margin: the margin given to the methods that take one (``smooth``), or ``None``.
     """
 
     name: str
@@ -182,6 +183,7 @@ class PathStudy:
     loop_forces: dict[str, Any] = field(default_factory=dict)
     duty: dict[str, Any] = field(default_factory=dict)
     static_max_abs: dict[str, float] = field(default_factory=dict)
+    margin: float | None = None
 
     @property
     def dynamic(self) -> bool:
@@ -273,6 +275,8 @@ class PathStudy:
             "sigma_task": float(self.sigma_task.min()),
             "near_singular": list(self.near_singular),
         }
+        if self.margin is not None:
+            out["margin"] = self.margin
         out.update(self._dynamics_dict())
         if self.lower is not None:
             out["feasible"] = {m: v for m, v in self.feasible.items()}
@@ -343,6 +347,7 @@ def run_path(
     times: Any = None,
     period: float | None = None,
     loop_forces: bool | None = None,
+    margin: float | None = None,
 ) -> PathStudy:
     """Follow a path and distribute the wrench with every method at every sample.
 
@@ -374,6 +379,8 @@ def run_path(
         period: the period of a timed path [s] (default: detected where the path closes).
         loop_forces: compute the loop forces per method (default: when gravity or times
             load the mechanism).
+        margin: the ``smooth`` method's allowed relative excess over the path's min-max peak
+            (default 0.02); passed to the methods that take it, ignored by the others.
 
     Returns:
         The :class:`PathStudy`.
@@ -386,6 +393,14 @@ def run_path(
     """
     mech.require_end_effector()
     methods = check_methods(methods)
+    if margin is not None and not any(
+        "margin" in distribution.METHODS[m].parameters for m in methods
+    ):
+        users = [k for k, r in distribution.METHODS.items() if "margin" in r.parameters]
+        raise InputError(
+            f"a margin is a parameter of {', '.join(users)}, none of the methods asked for",
+            key="margin",
+        )
     p = _as_path(mech, path)
     w = _wrench(mech, wrench, len(p))
     info = (
@@ -428,6 +443,7 @@ def run_path(
         unit=effort_unit(mech)[0],
         near_singular=tuple(int(k) for k in res.near_singular),
         loads=loads,
+        margin=margin,
     )
     for k, method in enumerate(methods):
         try:
@@ -438,6 +454,7 @@ def run_path(
                 lower=lo if bounded else None,
                 upper=hi if bounded else None,
                 actuated=list(mech.actuated),
+                **_options(method, margin),
             )
         except SingularityError as exc:
             if distribution.METHODS[method].square and exc.kind == "square":
@@ -456,7 +473,7 @@ def run_path(
         st.max_abs[method] = float(row.max())
         st.residual[method] = float(np.max(d.residual))
         st.feasible[method] = bool(np.all(d.feasible)) if bounded else None
-        _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces)
+        _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces, margin)
     if not st.tau:
         reasons = "; ".join(f"{m}: {r}" for m, r in st.skipped.items())
         free = ", ".join(n for n, r in distribution.METHODS.items() if not r.square)
@@ -469,7 +486,14 @@ def run_path(
     return st
 
 
-def _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces: bool) -> None:
+def _options(method: str, margin: float | None) -> dict[str, Any]:
+    """The method's own keyword parameters among those given (``margin`` for ``smooth``)."""
+    if margin is not None and "margin" in distribution.METHODS[method].parameters:
+        return {"margin": margin}
+    return {}
+
+
+def _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces: bool, margin) -> None:
     """A method's loop forces and duty figures, and its static peak on a timed path."""
     if loop_forces or loads.timed:
         forces, duty = method_loads(mech, q, loads, w, tau)
@@ -479,7 +503,9 @@ def _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces: bool) -> N
             st.duty[method] = duty
     if loads.static is not None:
         lo, hi = (st.lower, st.upper) if st.lower is not None else (None, None)
-        d0 = distribution.distribute(st.j, loads.static, method, lower=lo, upper=hi)
+        d0 = distribution.distribute(
+            st.j, loads.static, method, lower=lo, upper=hi, **_options(method, margin)
+        )
         st.static_max_abs[method] = float(np.max(np.abs(d0.tau)))
 
 
