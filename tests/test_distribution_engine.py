@@ -291,3 +291,36 @@ def test_near_singular_j_is_solved_in_null_space_coordinates(shape, monkeypatch)
     d = distribute(js, ws)
     assert d.feasible.all() and d.is_optimal(1e-5).all()
     assert np.all(d.residual <= 1e-9 * np.abs(js).max() * d.max_abs * n)
+
+
+@pytest.mark.parametrize("bounded", [False, True])
+@pytest.mark.parametrize("seed", range(6))
+def test_moderately_ill_conditioned_j_gets_the_certified_optimum(seed, bounded):
+    """cond(j) 1e5-1e7 with w = j tau0 (the review's cases): DAQP stopped 1-17 % above the
+    optimum at points its tolerances took for optimal; uncertified answers are solved again
+    (rescaled, in null-space coordinates, by HiGHS) until the certificate closes."""
+    rng = np.random.default_rng(1000 + seed)
+    worst = 0.0
+    for _ in range(15):
+        m, r = int(rng.integers(2, 6)), int(rng.integers(2, 4))
+        n = m + r
+        U, _ = np.linalg.qr(rng.normal(size=(m, m)))
+        V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        cond = 10 ** rng.uniform(5, 7)
+        j = U @ np.diag(np.geomspace(1, 1 / cond, m)) @ V[:m]
+        w = j @ rng.normal(size=n)
+        lo = hi = None
+        if bounded:
+            t0 = lp_minmax(j, w)
+            lo, hi = -rng.uniform(1.0, 2.0, n) * t0, rng.uniform(1.0, 2.0, n) * t0
+        d = distribute(j, w, lower=lo, upper=hi)
+        ref = lp_minmax(j, w, lo, hi)
+        assert d.feasible and ref is not None
+        worst = max(worst, d.objective / ref - 1)
+        # certified to the precision cond(j) leaves (the dual bound loses about cond * eps)
+        tol = max(1e-9, 1e-15 * cond)
+        assert d.is_optimal(tol), (d.objective, d.lower_bound)
+        # the batched route as well
+        b = distribute(np.stack([j, j]), np.stack([w, w]), lower=lo, upper=hi)
+        assert np.all(b.is_optimal(tol))
+    assert worst <= 1e-7, worst

@@ -147,6 +147,25 @@ def test_distribute_survives_hostile_input(prob):
 
 
 # ------------------------------------------------------------------------ audit regressions
+def test_zero_wrench_with_bounds_that_force_large_efforts_is_feasible():
+    # found by the fuzz: w = 0, bounds of 1e10 that keep tau_3, tau_4 away from zero, weights
+    # spread 1e8; the least-violation LP, scaled by |pinv(j) w| = 0, stalled in DAQP and its
+    # unsolved point read as a violation of 1.2e10
+    j = np.array([[-2.0, 2.0, 2.0, 0.0, -1.0]])
+    lo = np.array([-1.97135347e09, -2.33799048e10, -4.06922311e10, -np.inf, -2.65518959e10])
+    hi = np.array([2.75778383e10, 1.04994195e10, -1.17142145e10, -4.23337196e09, 2.24652750e10])
+    s = np.array([3.48914373e-06, 3.24930464e02, 7.22942756e-01, 2.33230258e01, 2.79829417e-03])
+    x = s.max() / s
+    ref = lp_minmax(j / x, np.zeros(1), lo * x, hi * x)
+    for method in ("minmax", "minnorm", "weighted", "smooth"):
+        kw = {} if method == "minnorm" else {"weights": s}
+        d = distribute(j, [0.0], method, lower=lo, upper=hi, **kw)
+        assert d.feasible, method
+        _check_feasible(j, np.zeros(1), d.tau, lo, hi)
+    d = distribute(j, [0.0], lower=lo, upper=hi, weights=s)
+    assert abs(d.objective - ref / s.max()) <= 1e-9 * d.objective
+
+
 def test_tiny_wrench_against_a_zero_bound_is_infeasible():
     """Issue 15: feasible=True with j tau missing w when w is tiny and a bound is 0."""
     d = distribute(np.eye(2), [1e-10, 1e-10], lower=[-1, 0], upper=[1, 0])

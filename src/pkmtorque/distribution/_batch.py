@@ -94,11 +94,14 @@ def t_scale(A: np.ndarray, b: np.ndarray, fallback: np.ndarray) -> np.ndarray:
 
 
 def bound_scale(lo: np.ndarray, hi: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Where w = 0: the largest finite |bound| / c per configuration, else 1 (K,)."""
+    """Where w = 0, a scale of the optimum from the bounds (K,): the largest effort / c they
+    force (``lower > 0`` or ``upper < 0``, a lower bound of the optimum), else the largest
+    finite |bound| / c, else 1."""
+    forced = np.maximum(np.where(lo > 0, lo, 0.0), np.where(hi < 0, -hi, 0.0)) / c
     b = np.maximum(np.where(np.isfinite(lo), np.abs(lo), 0), np.where(np.isfinite(hi), hi, 0))
     b = np.maximum(b, np.where(np.isfinite(hi), -hi, 0)) / c
-    m = b.max(axis=1)
-    return np.where(m > 0, m, 1.0)
+    f, m = forced.max(axis=1), b.max(axis=1)
+    return np.where(f > 0, f, np.where(m > 0, m, 1.0))
 
 
 def ratio(x: np.ndarray, d: np.ndarray, fill: float) -> np.ndarray:

@@ -28,7 +28,10 @@ and the single call (:mod:`.minmax_single`) alike. HiGHS costs 0.4-3 ms per call
 setup dominates these tiny LPs) and is kept as the last resort. Configurations whose LP DAQP
 does not settle (j near singular: its equality rows nearly dependent) are solved again in
 null-space coordinates (:mod:`._reduced`, no equality rows), which also tells an infeasible
-configuration from a hard one.
+configuration from a hard one. An answer DAQP calls optimal whose certificate does not close
+(seen at cond(j) ~ 1e5-1e7, 1-17 % above the optimum, or where ``sigma`` misjudged the optimum
+by 1e4) is solved again (:func:`_settle`): scaled by its own peak, in null-space coordinates,
+and where still more than 1e-4 off, by HiGHS; the best answer and the best bound are kept.
 
 ``unique``: a polished vertex whose pinned rows all carry strictly positive multipliers (each
 at least 1e-6 of their sum) is the only optimal point (complementary slackness pins every
@@ -64,6 +67,7 @@ __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows
 
 _EPS_FACE = 1e-11  # widening of the optimal set for the tie-break (relative to t*)
 _SUPPORT = 1e-6  # a multiplier below this share of their sum counts as not binding
+_HIGHS_GAP = 1e-4  # relative certificate gap beyond which _settle asks HiGHS
 
 
 # --------------------------------------------------------------------------------------------
@@ -87,6 +91,8 @@ def minmax(j, w, s, lo, hi, tol: float, _retry: bool = True) -> Solved:
     lo, hi = np.broadcast_to(lo, (K, n)), np.broadcast_to(hi, (K, n))
     for c in chunks(K):
         out.put(c, _minmax_chunk(j[c], w[c], s, lo[c], hi[c], tol))
+    if _retry:
+        _settle(out, j, w, s, lo, hi, tol)
     # a violation within rounding of zero: feasible after all; solve again with the bounds
     # widened by it (the clipped answer would miss j tau = w by that much)
     near = ~out.feasible & (out.violation <= FEAS * np.abs(out.tau).max(axis=1, initial=0))
@@ -99,7 +105,37 @@ def minmax(j, w, s, lo, hi, tol: float, _retry: bool = True) -> Solved:
     return out
 
 
-def _minmax_chunk(j, w, s, lo, hi, tol, sig=None) -> Solved:
+def _settle(out: Solved, j, w, s, lo, hi, tol) -> None:
+    """Answers whose certificate does not close (DAQP stopped at a point its tolerances took
+    for optimal: seen where cond(j) ~ 1e5, or where the scale of the optimum was misjudged by
+    1e4) solved again, in place: the same LP scaled by the answer's own peak (then O(1)), in
+    null-space coordinates, and by HiGHS, until one closes; each configuration keeps its best
+    answer and the best of the valid dual bounds."""
+    k = np.flatnonzero(out.feasible & ~out.checked & np.isfinite(out.lower_bound))
+    for route in ("rescaled", "reduced", "highs"):
+        if route == "highs":  # only answers clearly off: near cond(j) ~ 1e10 no method
+            # certifies to 1e-9 in double precision, and HiGHS costs a millisecond each
+            gap = 1.0 - out.lower_bound[k] / (np.abs(out.tau[k]) / s).max(axis=1)
+            k = k[gap > _HIGHS_GAP]
+        if not k.size:
+            return
+        peak = (np.abs(out.tau[k]) / s).max(axis=1)
+        if route == "reduced":
+            new = minmax_reduced(j[k], w[k], s, lo[k], hi[k], tol)
+        else:
+            sig = np.where(peak > 0, peak, 1.0)
+            new = _minmax_chunk(j[k], w[k], s, lo[k], hi[k], tol, sig, highs=route == "highs")
+        valid = new.feasible & np.isfinite(new.lower_bound)
+        lb = np.fmax(out.lower_bound[k], np.where(valid, new.lower_bound, np.nan))
+        better = valid & ((np.abs(new.tau) / s).max(axis=1) <= peak)
+        out.put(k[better], new.take(better))
+        out.lower_bound[k] = lb
+        obj = (np.abs(out.tau[k]) / s).max(axis=1)
+        out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
+        k = k[~out.checked[k]]
+
+
+def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved:
     """One chunk of :func:`minmax`; ``sig`` a per-configuration scale of the optimum (default
     the cheap lower bound of :func:`._batch.t_scale`). What DAQP does not settle here goes to
     the null-space formulation (:mod:`._reduced`), and what that does not settle to HiGHS."""
@@ -127,7 +163,14 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None) -> Solved:
     f = np.zeros(nv)
     f[n] = 1.0
 
-    X, L, F = daqp_loop(None, f, Af[:, ns:], bu, bl, sense)
+    if highs:  # the last resort of _settle: HiGHS, its multipliers from the active rows
+        X, L, F = np.zeros((K, nv)), np.zeros((K, nc)), np.full(K, -1)
+        for i in range(K):
+            x, _ = linprog_solve(f, Af[i, ns:], bu[i], bl[i])
+            if x is not None:
+                X[i], L[i], F[i] = x, _multipliers(Af[i], bu[i], bl[i], x, f), 1
+    else:
+        X, L, F = daqp_loop(None, f, Af[:, ns:], bu, bl, sense)
     X, L, basic, ws = _polish(Af, bu, bl, X, L, F >= 0, m, ns)
     opt = (F >= 0) & primal_ok(j, w, X[:, :n] * xs, lo, hi)
     # DAQP did not settle, found the bounds infeasible, or claims an optimum its point does

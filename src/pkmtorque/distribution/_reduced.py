@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._batch import FEAS, Solved, dual_bound_rows, primal_ok
-from ._solvers import BIG, daqp_loop
+from ._solvers import BIG, OPTIMAL, daqp_loop, linprog_solve
 
 __all__ = ["minmax_reduced", "least_violation_reduced"]
 
@@ -37,6 +37,13 @@ def _split(j, w):
     m = j.shape[1]
     a = np.einsum("kji,kj->ki", vt[:, :m], np.einsum("kji,kj->ki", u, w) / sv)
     return a, np.swapaxes(vt[:, m:], 1, 2), (u, sv, vt[:, :m])
+
+
+def _pushed(lo, hi, s) -> np.ndarray:
+    """``max_i`` of the effort the bounds force on tau_i (``lower_i > 0`` or ``upper_i < 0``)
+    over s_i: a lower bound of the weighted peak of every feasible tau, 0 where none (K,)."""
+    f = np.maximum(np.where(lo > 0, lo, 0.0), np.where(hi < 0, -hi, 0.0))
+    return (f / s).max(axis=1)
 
 
 def _rows(a, N, s, lo, hi, sig):
@@ -123,7 +130,8 @@ def minmax_reduced(j, w, s, lo, hi, tol) -> Solved:
     out = Solved.empty(K, n)
     a, N, svd = _split(j, w)
     sig = np.abs(a / s).max(axis=1)  # t* <= this (c = 0), and >= it / sqrt(n)
-    sig = np.where(sig > 0, sig, 1.0)
+    sig = np.where(sig > 0, sig, _pushed(lo, hi, s))  # w = 0: the bounds set the scale
+    sig = np.where((sig > 0) & np.isfinite(sig), sig, 1.0)
     A, bu, bl, nrm = _rows(a, N, s, lo, hi, sig)
     f = np.zeros(r + 1)
     f[r] = 1.0
@@ -196,8 +204,10 @@ def least_violation_reduced(j, w, lo, hi, split=None) -> Solved:
     ``checked`` False (it is not a min-max answer)."""
     a, N = split if split is not None else _split(j, w)[:2]
     K, n, r = N.shape
-    sig = np.abs(a).max(axis=1)
-    sig = np.where(sig > 0, sig, 1.0)
+    # the scale of the efforts: |a|, or the bounds that keep tau from zero (else the LP's
+    # numbers span the bounds' magnitude against O(1) and DAQP may not settle it)
+    sig = np.maximum(np.abs(a).max(axis=1), _pushed(lo, hi, 1.0))
+    sig = np.where((sig > 0) & np.isfinite(sig), sig, 1.0)
     out = Solved.empty(K, n)
     A = np.zeros((K, 2 * n, r + 1))
     A[:, :n, :r] = N
@@ -212,6 +222,12 @@ def least_violation_reduced(j, w, lo, hi, split=None) -> Solved:
     f = np.zeros(r + 1)
     f[r] = 1.0
     X, _, F = daqp_loop(None, f, A, bu, bl, np.zeros(2 * n, np.int32))
+    # this LP always has a solution (v as large as needed): a DAQP failure is numerical and
+    # must not read as a violation; HiGHS settles it
+    for k in np.flatnonzero(F < 0):
+        x, _ = linprog_solve(f, A[k], bu[k], bl[k])
+        if x is not None:
+            X[k], F[k] = x, OPTIMAL
     tv = a + s2 * np.einsum("kir,kr->ki", N, X[:, :r])
     viol = np.maximum(np.maximum(lo - tv, tv - hi).max(axis=1), 0.0)
     out.feasible = (F >= 0) & (viol <= FEAS * np.maximum(np.abs(tv).max(axis=1), 1e-300))
