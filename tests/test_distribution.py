@@ -507,7 +507,7 @@ def test_batched_equals_per_configuration(m, n):
     # smooth is a path method: its cap is the whole batch's min-max peak, by design
     methods = [k for k in METHODS if (k != "nullspace" or n == m + 1) and k != "smooth"]
     for method in methods:
-        for kw in ({}, {"weights": s}):
+        for kw in ({}, {"weights": s}) if "weights" in METHODS[method].parameters else ({},):
             db = distribute(js, ws, method, **kw)
             assert db.tau.shape == (N, n) and len(db) == N
             for k in range(N):

@@ -47,7 +47,8 @@ def boxed(draw):
 @given(boxed(), st.sampled_from(["minnorm", "weighted"]))
 def test_least_norm_with_bounds_is_the_box_qp_optimum(prob, method):
     j, w, lo, hi, s = prob
-    d = distribute(j, w, method, lower=lo, upper=hi, weights=s)
+    kw = {"weights": s} if method == "weighted" else {}
+    d = distribute(j, w, method, lower=lo, upper=hi, **kw)
     c = s if (method == "weighted" and s is not None) else None
     v = lp_min_violation(j, w, lo, hi)
     peak = max(np.abs(d.tau).max(), 1e-300)

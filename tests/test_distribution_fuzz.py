@@ -243,3 +243,23 @@ def test_weighted_holds_w_at_a_weight_ratio_of_1e12():
         # and it is the weighted least-norm point (exact rational oracle), in x = tau / s
         t = _exact_weighted(j, w, s)
         np.testing.assert_allclose(d.tau / s, t / s, rtol=0, atol=1e-8 * np.abs(t / s).max())
+
+
+def test_a_subnormal_wrench_is_held_and_data_beyond_range_refused(capsys):
+    import pkmtorque as pk
+    from pkmtorque.cli import main
+    from pkmtorque.errors import InputError
+
+    mech = pk.load("2rrr")
+    j = mech.actuation_matrix(mech.q0)
+    for method in METHODS:
+        d = distribute(j, [1e-320, 0.0, 0.0], method)
+        assert d.feasible and d.violation == 0, method  # rounding, not a broken bound
+    assert main(["distribute", "2rrr", "--wrench", "1e-320,0,0"]) == 0
+    capsys.readouterr()
+    with pytest.raises(InputError, match="beyond") as exc:
+        distribute(j * 1e300, [1e-300, 0.0, 0.0])
+    assert exc.value.key == "j"
+    with pytest.raises(InputError, match="rescale the units") as exc:
+        distribute(j * 1e-190, [1e150, 0.0, 0.0])
+    assert exc.value.key == "w"

@@ -41,7 +41,9 @@ def test_records_say_which_inputs_a_method_honours():
     honour = {"minmax", "smooth", "minnorm", "weighted"}
     assert {n for n, r in METHODS.items() if r.bounds} >= honour
     assert not METHODS["nonredundant"].bounds and not METHODS["nullspace"].bounds
-    assert not METHODS["minnorm"].square and METHODS["smooth"].parameters == ("margin",)
+    assert not METHODS["minnorm"].square and METHODS["smooth"].parameters == ("margin", "weights")
+    weighted = {n for n, r in METHODS.items() if "weights" in r.parameters}
+    assert weighted == {"minmax", "weighted", "nullspace", "smooth"}
     assert METHODS["minmax"].single is not None and METHODS["minnorm"].single is None
     j = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]])
     w = np.array([1.0, 1.0])
@@ -52,6 +54,15 @@ def test_records_say_which_inputs_a_method_honours():
             with pytest.raises(InputError, match="drop is used only by methods"):
                 distribute(j, w, name, drop=0)
     assert distribute(j, w, "nonredundant", drop=0).tau[0] == 0.0  # the dropped one idles
+    # weights and margin only where the method reads them, never silently ignored
+    for name, rec in METHODS.items():
+        for param, value in (("weights", [1.0, 2.0, 3.0]), ("margin", 0.1)):
+            if param in rec.parameters:
+                distribute(j, w, name, **{param: value})
+            else:
+                with pytest.raises(InputError, match=f"{param} is a parameter of") as exc:
+                    distribute(j, w, name, **{param: value})
+                assert exc.value.key == param and name not in exc.value.valid
 
 
 def test_square_methods_are_undefined_where_the_sub_matrix_is_singular():

@@ -109,7 +109,7 @@ def test_smooth_is_registered_for_the_faces():
     rec = METHODS["smooth"]
     assert rec.bounds and rec.label == "smooth min-max" and rec.color.startswith("#")
     assert rec.color not in {r.color for n, r in METHODS.items() if n != "smooth"}
-    assert rec.parameters == ("margin",)
+    assert rec.parameters == ("margin", "weights")
 
 
 def test_smooth_in_the_trajectory_report_json_and_figures(capsys, tmp_path):
@@ -158,3 +158,15 @@ def test_the_path_commands_take_the_margin(capsys):
         code = main([*base, *extra])
         _, err = capsys.readouterr()
         assert code == 2 and err.startswith("error: --margin:") and err.count("\n") == 1
+
+
+def test_smooth_rates_by_the_weights(circle4):
+    j, w = circle4
+    s = np.array([1.0, 2.0, 0.5, 1.5])
+    mm = distribute(j, w, weights=s)
+    sm = distribute(j, w, "smooth", weights=s, margin=0.05)
+    T = mm.objective.max()
+    assert np.all(np.abs(sm.tau) / s <= 1.05 * T * (1 + 1e-9))
+    assert np.all(sm.residual <= 1e-12)
+    # unweighted, the same path is rated differently: the weights are read
+    assert not np.allclose(distribute(j, w, "smooth", margin=0.05).tau, sm.tau)

@@ -113,6 +113,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="actuator ratings [N·m or N]: one per actuator, or NAME=W items (the others 1); "
         "minmax then minimises max |tau_i| / W_i, weighted sum (tau_i / W_i)^2",
     )
+    p.add_argument(
+        "--margin",
+        type=float,
+        default=None,
+        metavar="M",
+        help="for --method smooth: its allowed relative excess over the min-max peak "
+        "(default 0.02, i.e. 2 %%)",
+    )
     add_gravity_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_distribute)
@@ -404,6 +412,7 @@ def cmd_distribute(args) -> int:
             upper=hi if bounded else None,
             weights=weights,
             actuated=list(mech.actuated),
+            **({} if method != args.method or args.margin is None else {"margin": args.margin}),
         )
 
     try:
@@ -447,6 +456,12 @@ def cmd_distribute(args) -> int:
         if args.json:
             emit_json(out)
         record = METHODS.get(d.method)
+        if d.violation == 0:  # j tau = w itself missed (no bound broken): say so
+            raise InfeasibleError(
+                f"{mech.name}: the {d.method} torques miss the wrench by {d.residual:.3g} "
+                f"(j tau = w does not hold to the tolerance; j may be near singular here)",
+                0.0,
+            )
         if record is not None and not record.bounds:
             held = [m for m, r in METHODS.items() if r.bounds]
             hint = ""

@@ -52,8 +52,9 @@ def _assemble(p: Problem, res: MethodResult, record: MethodRecord) -> Distributi
     with np.errstate(over="ignore"):  # an infinite scale only where the data are beyond range
         scale = np.sqrt(np.einsum("kij,kij->k", p.j, p.j) * p.n) * max_abs + _rowmax(np.abs(p.w))
     objective = _rowmax(absr / p.weights) if p.weights is not None else max_abs
-    with np.errstate(invalid="ignore"):
-        feasible = resid <= p.tol * scale
+    with np.errstate(invalid="ignore"):  # a residual below the smallest normal number is
+        # rounding in subnormal arithmetic (a wrench of 1e-320 N), whatever its relative size
+        feasible = resid <= np.maximum(p.tol * scale, np.finfo(float).tiny)
     if p.has_bounds:
         viol = _rowmax(np.maximum(p.lo - tau, tau - p.hi))
         if res.violation is not None:
@@ -169,6 +170,14 @@ def distribute(
         InfeasibleError: with ``raise_infeasible``, when the bounds cannot be met.
     """
     record = method_record(method)
+    for name, value in (("margin", margin), ("weights", weights)):
+        if value is not None and name not in record.parameters:
+            users = [k for k, r in METHODS.items() if name in r.parameters]
+            raise InputError(
+                f"{name} is a parameter of {', '.join(map(repr, users))} only, not of {method!r}",
+                key=name,
+                valid=users,
+            )
     fast = record.single
     if (
         fast is not None
@@ -186,13 +195,6 @@ def distribute(
         d = _single(fast, j, w, lower, upper, weights, actuated, tol, method)
         if d is not None:
             return d
-    if margin is not None and "margin" not in record.parameters:
-        users = [k for k, r in METHODS.items() if "margin" in r.parameters]
-        raise InputError(
-            f"margin is a parameter of {', '.join(map(repr, users))} only, not of {method!r}",
-            key="margin",
-            valid=users,
-        )
     p = validate(
         j,
         w,
@@ -207,7 +209,9 @@ def distribute(
     if p.drop is not None and not record.square:
         users = [k for k, r in METHODS.items() if r.square]
         raise InputError(f"drop is used only by methods {users}, not {method!r}", key="drop")
-    d = _assemble(p, record.solve(p), record)
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):  # data near the range
+        # of double precision: every answer is checked below, a warning would say nothing more
+        d = _assemble(p, record.solve(p), record)
     if raise_infeasible:
         _raise_infeasible(p, d, record)
     return d

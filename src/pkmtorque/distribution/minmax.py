@@ -67,7 +67,7 @@ import itertools
 
 import numpy as np
 
-from pkmtorque.errors import PkmError
+from pkmtorque.errors import InputError
 
 from . import _engine
 from ._linalg import (
@@ -193,9 +193,10 @@ def minmax(p: Problem) -> MethodResult:
             res = dataclasses.replace(res, tau=np.clip(res.tau, p.lo, p.hi))
     if not np.isfinite(res.tau).all():
         k = int(np.argmax(~np.isfinite(res.tau).all(axis=1)))
-        raise PkmError(
-            f"minmax found no finite torques{p.at(k)}: the data are beyond the range of double "
-            "precision (|tau| would exceed ~1e308)"
+        raise InputError(
+            f"minmax found no finite torques{p.at(k)}: w / j is beyond the range of double "
+            "precision (|tau| would exceed ~1e308): rescale the units",
+            key="w",
         )
     return res
 
@@ -533,6 +534,7 @@ register(
         minmax,
         single=single_any,
         bounds=True,
+        parameters=("weights",),
         label="min-max",
         color="#d62728",
         linestyle="-",

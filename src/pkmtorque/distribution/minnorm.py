@@ -73,6 +73,7 @@ def minnorm(p: Problem) -> MethodResult:
 @register_method(
     "weighted",
     bounds=True,
+    parameters=("weights",),
     label="weighted minimum-norm",
     color="#2ca02c",
     linestyle="--",

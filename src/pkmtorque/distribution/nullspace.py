@@ -119,6 +119,7 @@ def best_coefficient(p: Problem, tp: np.ndarray, tn: np.ndarray) -> np.ndarray:
 @register_method(
     "nullspace",
     square=True,
+    parameters=("weights",),
     label="null-space (r = 1)",
     color="#ff7f0e",
     linestyle="-.",

@@ -134,6 +134,23 @@ def _array(x, what: str) -> np.ndarray:
     return a
 
 
+#: magnitudes beyond which products of the data over- or underflow in double precision
+DATA_RANGE = 1e200
+
+
+def _check_range(a: np.ndarray, what: str) -> None:
+    """Refuse entries of magnitude above :data:`DATA_RANGE` (SI units never need them; the
+    norms and products of the solvers would overflow)."""
+    big = np.abs(a).max(initial=0.0)
+    if big > DATA_RANGE:
+        raise InputError(
+            f"{what} has an entry of magnitude {big:.3g}, beyond {DATA_RANGE:g}: rescale the "
+            "units (the products of the solvers would overflow)",
+            key=what,
+            value=float(big),
+        )
+
+
 def _check_finite(a: np.ndarray, what: str, allow_inf: bool = False) -> None:
     ok = ~np.isnan(a) if allow_inf else np.isfinite(a)
     if allow_inf and not ok.all():
@@ -247,6 +264,8 @@ def validate(
     _check_finite(ja, "j")
     wa = _array(w, "w")
     _check_finite(wa, "w")
+    _check_range(ja, "j")
+    _check_range(wa, "w")
     if wa.ndim == 0 or wa.shape[-1] != m or wa.ndim > 2:
         raise ShapeError(
             f"w must have shape ({m},) or (N, {m}) to match j of shape {ja.shape}, "

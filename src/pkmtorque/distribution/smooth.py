@@ -37,7 +37,7 @@ DEFAULT_MARGIN = 0.02
 @register_method(
     "smooth",
     bounds=True,
-    parameters=("margin",),
+    parameters=("margin", "weights"),
     label="smooth min-max",
     color="#9467bd",
     linestyle="-",
