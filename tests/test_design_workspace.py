@@ -241,3 +241,15 @@ def test_results_pickle_whole(rrr):
     assert pickle.loads(pickle.dumps(st)).to_dict() == st.to_dict()
     cap = capability(ws.j[4], -1, 1, W, components=rrr.wrench_components)
     assert pickle.loads(pickle.dumps(cap)).force_radius == cap.force_radius
+
+
+def test_a_path_method_is_refused_on_a_grid():
+    from pkmtorque.distribution import METHODS
+    from pkmtorque.errors import InputError
+
+    mech = pk.load("2rrr")
+    grid = {"x": (0.0, 0.15, 4), "y": (0.2, 0.3, 4)}
+    with pytest.raises(InputError, match="distributes along a path") as exc:
+        pk.workspace(mech, grid, hold={"rz": 0.0}, wrench=[-1, -1, 0], method="smooth")
+    assert exc.value.key == "method" and "minmax" in exc.value.valid
+    assert [k for k, r in METHODS.items() if r.along_path] == ["smooth"]

@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 
 from pkmtorque import viz
-from pkmtorque.errors import MechanismFileError
+from pkmtorque.errors import InputError
 from pkmtorque.mechanism import Mechanism
 from viz_helpers import (
     BARE_URDF,
@@ -71,8 +71,9 @@ def test_resolve_mesh_forms(tmp_path, monkeypatch):
     assert viz.resolve_mesh("package://robot/meshes/m.stl", urdf, [tmp_path]) == mesh
     assert viz.resolve_mesh("package://robot/meshes/m.stl", urdf, [tmp_path / "robot"]) == mesh
     assert viz.resolve_mesh("package://robot/meshes/m.stl", urdf) == mesh
-    with pytest.raises(MechanismFileError, match=r"mesh 'package://nope/x.stl' not found"):
+    with pytest.raises(InputError, match=r"mesh 'package://nope/x.stl' not found") as exc:
         viz.resolve_mesh("package://nope/x.stl", urdf, [tmp_path])
+    assert exc.value.key == "package_dirs" and "--" not in str(exc.value)
 
 
 def test_example_robot_data_meshes_resolve():
@@ -104,7 +105,7 @@ def test_missing_mesh_warns_and_draws_a_skeleton(tmp_path):
     assert sum("/visual_" in p for p in objs) == 2
     # the rods lost their meshes: their joints are drawn as skeleton links
     assert any(p.startswith("meshcat/pkmtorque/mech/01_mot1/link_") for p in objs)
-    with pytest.raises(MechanismFileError, match="rod.stl"):
+    with pytest.raises(InputError, match="rod.stl"):
         viz.Scene(mech, urdf=urdf, strict_meshes=True)
 
 

@@ -148,7 +148,7 @@ def _show(args, mech, out: OutputFiles) -> int:
             raise InputError("the normal is zero", key="--plane-normal")
     for d in args.package_dir:
         if not os.path.isdir(d):
-            raise InputError(f"'{d}' is not a folder", key="--package-dir")
+            raise InputError(f"'{d}' is not a folder", key="package_dirs")
     if w is not None:
         from ..studies import check_methods
 

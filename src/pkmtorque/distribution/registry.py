@@ -64,7 +64,10 @@ class MethodRecord:
         linestyle: its line style in profile figures (a matplotlib style).
         description: one line on what it computes (the command line's help).
         parameters: the method's own keyword parameters of :func:`distribute` (``smooth``:
-            ``("margin",)``); passing one to another method is an input error.
+            ``("margin", "weights")``); passing one to another method is an input error.
+        along_path: whether its answer at one configuration depends on the others of the
+            batch (``smooth``: its cap is the whole batch's min-max peak), so that a batch
+            must be a path; grids of unrelated points (workspace maps) refuse it.
     """
 
     name: str
@@ -77,6 +80,7 @@ class MethodRecord:
     linestyle: str = "-"
     description: str = ""
     parameters: tuple[str, ...] = ()
+    along_path: bool = False
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:

@@ -38,6 +38,7 @@ DEFAULT_MARGIN = 0.02
     "smooth",
     bounds=True,
     parameters=("margin", "weights"),
+    along_path=True,
     label="smooth min-max",
     color="#9467bd",
     linestyle="-",

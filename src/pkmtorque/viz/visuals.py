@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MechanismFileError, MissingDependency
+from ..errors import InputError, MechanismFileError, MissingDependency
 from ..spec import packages
 from .colors import C_DEFAULT_VISUAL
 
@@ -93,7 +93,7 @@ def resolve_mesh(
         An existing file.
 
     Raises:
-        MechanismFileError: no such file (the message lists where it looked).
+        InputError: no such file (key ``package_dirs``; the message lists where it looked).
     """
     urdf_path = Path(urdf_path)
     base = urdf_path.resolve().parent
@@ -110,11 +110,11 @@ def resolve_mesh(
     uniq = list(dict.fromkeys(tried))
     where = ", ".join(str(t) for t in uniq[:6])
     more = f" (and {len(uniq) - 6} more)" if len(uniq) > 6 else ""
-    raise MechanismFileError(
-        urdf_path,
-        f"mesh '{filename}' not found (looked for: {where}"
-        f"{more}); give its package folder with --package-dir "
-        "(package_dirs=...)",
+    raise InputError(
+        f"mesh '{filename}' not found (looked for: {where}{more}); give the folder that "
+        "holds its package",
+        key="package_dirs",
+        location=str(urdf_path),
     )
 
 
@@ -215,7 +215,7 @@ def _visual(link: str, vis, named, urdf_path: Path, package_dirs, strict: bool) 
             sc = tuple(float(x) for x in (np.repeat(arr, 3) if arr.size == 1 else arr[:3]))
         try:
             path = resolve_mesh(geom.mesh.filename, urdf_path, package_dirs)
-        except MechanismFileError as exc:
+        except InputError as exc:
             if strict:
                 raise
             warnings.warn(f"{exc} -- link '{link}' is drawn without it", VizWarning, stacklevel=4)
