@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, NameNotFound, ShapeError
+from .errors import InputError, NameNotFound, ShapeError, as_float_array
 from .fileio import write_atomic
 from .spec.schema import TASK_COORDINATES, parse_task
 
@@ -49,6 +49,7 @@ __all__ = [
     "parse_hold",
     "CSV_UNITS",
     "MAX_CSV_BYTES",
+    "check_times",
 ]
 
 #: the ways a :class:`Path` can be made
@@ -145,7 +146,7 @@ class Path:
             raise ShapeError("NaN or infinite values", key="poses")
         self.poses = poses
         if self.times is not None:
-            self.times = _check_times(self.times, len(poses))
+            self.times = check_times(self.times, len(poses))
         if self.kind not in PATH_KINDS:
             raise NameNotFound("path kind", self.kind, PATH_KINDS, key="kind")
 
@@ -187,10 +188,11 @@ class Path:
         write_csv(path, self.poses, self.task, self.times)
 
 
-def _check_times(times: Any, n: int) -> np.ndarray:
-    t = np.array(times, dtype=float)
+def check_times(times: Any, n: int) -> np.ndarray:
+    """(n,) strictly increasing finite times [s], or an error with key ``times``."""
+    t = as_float_array(times, "times")
     if t.shape != (n,):
-        raise ShapeError(f"expected shape ({n},), one per pose, got {t.shape}", key="times")
+        raise ShapeError(f"expected shape ({n},), one time per sample, got {t.shape}", key="times")
     if not np.all(np.isfinite(t)):
         raise ShapeError("NaN or infinite values", key="times")
     bad = np.flatnonzero(np.diff(t) <= 0)
@@ -199,8 +201,9 @@ def _check_times(times: Any, n: int) -> np.ndarray:
         raise InputError(
             f"not strictly increasing at sample {k} ({float(t[k - 1])!r} then {float(t[k])!r})",
             key="times",
+            value=float(t[k]),
         )
-    return t
+    return np.array(t)
 
 
 # ---------------------------------------------------------------------------------- hold

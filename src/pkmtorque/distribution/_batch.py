@@ -27,11 +27,13 @@ __all__ = [
     "CHUNK",
     "FEAS",
     "ACTIVE",
+    "SUPPORT",
 ]
 
 CHUNK = 2048  # configurations per vectorised build (bounds the memory of the matrices)
 ACTIVE = 1e-9  # relative distance within which a constraint counts as active
 FEAS = 1e-9  # relative primal tolerance of the checks
+SUPPORT = 1e-6  # a working-set multiplier below this share of their sum counts as not binding
 
 
 @dataclass(eq=False)

@@ -50,6 +50,7 @@ import numpy as np
 from ._batch import (
     ACTIVE,
     FEAS,
+    SUPPORT,
     Solved,
     bound_scale,
     chunks,
@@ -66,7 +67,6 @@ from ._solvers import BIG, daqp_loop, linprog_solve
 __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows"]
 
 _EPS_FACE = 1e-11  # widening of the optimal set for the tie-break (relative to t*)
-_SUPPORT = 1e-6  # a multiplier below this share of their sum counts as not binding
 _HIGHS_GAP = 1e-4  # relative certificate gap beyond which _settle asks HiGHS
 
 
@@ -203,7 +203,7 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
         # every pinned row of the working set binding (even one multiplier at zero leaves a
         # direction along which the optimum can move)
         ne = np.where(ws[k], np.abs(L[k]), 0.0)
-        share = ~ws[k] | (ne >= _SUPPORT * ne.sum(axis=1, keepdims=True))
+        share = ~ws[k] | (ne >= SUPPORT * ne.sum(axis=1, keepdims=True))
         out.tau[k], out.lower_bound[k] = tau, lb
         out.unique[k] = basic[k] & share.all(axis=1)
         out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)

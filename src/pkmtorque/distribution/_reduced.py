@@ -22,13 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._batch import FEAS, Solved, dual_bound_rows, primal_ok
+from ._batch import FEAS, SUPPORT, Solved, dual_bound_rows, primal_ok
 from ._solvers import BIG, OPTIMAL, daqp_loop, linprog_solve
 
 __all__ = ["minmax_reduced", "least_violation_reduced"]
 
 _EPS_FACE = 1e-11
-_SUPPORT = 1e-6
 
 
 def _split(j, w):
@@ -149,7 +148,7 @@ def minmax_reduced(j, w, s, lo, hi, tol) -> Solved:
         share = np.nan_to_num(ne / np.nansum(ne, axis=1, keepdims=True), nan=1.0)
         out.tau[k], out.lower_bound[k] = tk, lb
         out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
-        out.unique[k] = basic[k] & (share >= _SUPPORT).all(axis=1)
+        out.unique[k] = basic[k] & (share >= SUPPORT).all(axis=1)
         tie = k[~out.unique[k]]
         if tie.size:
             t_hat = (np.abs(out.tau[tie]) / s).max(axis=1) / sig[tie]

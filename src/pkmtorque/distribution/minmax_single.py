@@ -19,10 +19,9 @@ import math
 
 import numpy as np
 
+from ._batch import SUPPORT
 from ._linalg import FACE_RTOL, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS
-
-_SUPPORT = 1e-6  # as _engine: a working-set multiplier below this share is not binding
 
 __all__ = ["single_any"]
 
@@ -339,7 +338,7 @@ def _single_lp(j, w, s, lo, hi, tol):
     # residual test (a bound broken would miss j tau = w after the clip)
     al = lam.tolist()
     lp = [abs(x) for x in al[:ns] + al[ns + m :] if x]  # the pinned rows' multipliers
-    if not (len(lp) == n + 1 - m and min(lp) >= _SUPPORT * sum(lp)):
+    if not (len(lp) == n + 1 - m and min(lp) >= SUPPORT * sum(lp)):
         return None
     tau = z[:n] * xs
     y = lam[ns : ns + m] / -rho

@@ -38,6 +38,7 @@ import pinocchio as pin
 from ..actuation import square_rows
 from ..errors import InputError, ShapeError, as_float_array
 from ..loops import FrameLoop, PointLoop
+from ..paths import check_times
 from .evaluation import BATCH_MIN, square_rows_of, tree_terms, wrench_rows
 
 if TYPE_CHECKING:  # annotations only
@@ -108,24 +109,6 @@ class TimeGrid:
         if self.repeated_end:
             w[-1] = 0.0
         return w
-
-
-def check_times(times: Any, n: int) -> np.ndarray:
-    """(n,) strictly increasing finite times [s], or an error with key ``times``."""
-    t = as_float_array(times, "times")
-    if t.shape != (n,):
-        raise ShapeError(f"expected shape ({n},), one time per sample, got {t.shape}", key="times")
-    if not np.all(np.isfinite(t)):
-        raise ShapeError("NaN or infinite values", key="times")
-    bad = np.flatnonzero(np.diff(t) <= 0)
-    if bad.size:
-        k = int(bad[0]) + 1
-        raise InputError(
-            f"not strictly increasing at sample {k} ({float(t[k - 1])!r} then {float(t[k])!r})",
-            key="times",
-            value=float(t[k]),
-        )
-    return np.array(t)
 
 
 def _revolute_dofs(model: pin.Model) -> np.ndarray:
