@@ -12,9 +12,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import itertools
-import time
 
 import numpy as np
+from timing import best_of
 
 import pkmtorque as pk
 from pkmtorque import studies
@@ -33,15 +33,6 @@ def per_mechanism(mech, poses):
         j = pk.track(driven, poses).j
         out[combo] = float(np.max(pk.distribute(j, W).max_abs))
     return out
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), result
 
 
 def main(argv=None):

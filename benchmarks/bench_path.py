@@ -11,10 +11,10 @@ an SVD pseudo-inverse of J_e G at every sample. Prints a markdown table; run wit
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 import pinocchio as pin
+from timing import best_of
 
 import pkmtorque as pk
 from pkmtorque.kinematics import track
@@ -60,15 +60,6 @@ def direct(mech, poses, q0):
         out_j[k] = (g[act] @ np.linalg.pinv(je @ g)).T
         out_q[k] = q
     return out_q, out_j
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), result
 
 
 def main(argv=None):

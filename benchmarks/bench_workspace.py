@@ -17,6 +17,7 @@ import argparse
 import time
 
 import numpy as np
+from timing import best_of
 
 import pkmtorque as pk
 from pkmtorque.design.grid import make_grid
@@ -24,15 +25,6 @@ from pkmtorque.design.traverse import traverse
 from pkmtorque.errors import KinematicsError
 
 GRID = {"x": (-0.3, 0.45), "y": (-0.35, 0.4)}
-
-
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), result
 
 
 def from_seed(mech, poses, reached, q_ref, k, rng):

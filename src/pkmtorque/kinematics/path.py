@@ -263,12 +263,28 @@ def levels(n: int) -> list[np.ndarray]:
 
 
 class _Solved:
-    """The samples solved so far: their q, IK system matrix A, J_c and J_e (index order)."""
+    """The samples solved so far: their q, IK system matrix A, J_c and J_e (index order).
+
+    ``a`` is kept for the levels still to come (their continuation tangents); the last level
+    merges without it, and then ``idx`` covers every sample, so the arrays are the result.
+    """
 
     def __init__(self, idx, q, a, jc, je):
         self.idx, self.q, self.a, self.jc, self.je = idx, q, a, jc, je
 
-    def merge(self, idx, q, a, jc, je) -> None:
+    def merge(self, idx, q, a, jc, je, total: int | None = None) -> None:
+        """Add the samples ``idx``; with ``total`` (the last level: every sample solved) the
+        arrays are filled in place by sample index, without ``a``."""
+        if total is not None:
+
+            def fill(old, new):
+                out = np.empty((total, *old.shape[1:]), old.dtype)
+                out[self.idx], out[idx] = old, new
+                return out
+
+            self.q, self.jc, self.je = fill(self.q, q), fill(self.jc, jc), fill(self.je, je)
+            self.idx, self.a = np.arange(total), None
+            return
         order = np.argsort(np.r_[self.idx, idx], kind="stable")
         self.idx = np.r_[self.idx, idx][order]
         self.q = np.concatenate([self.q, q])[order]
@@ -305,7 +321,8 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
         out = _solve_level(mech, bk, targets, dx, done, new, mode, sys0)
         if out is None:
             return None
-        done.merge(new, *out)
+        last = level.size == n
+        done.merge(new, *out, total=n if last else None)
         if progress is not None:
             progress(done.idx.size, n)
     if not agrees_with_pinocchio(mech, done.q, done.jc, done.je, targets):
