@@ -7,6 +7,7 @@ import fcntl
 import io
 import os
 import pty
+import re
 import select
 import struct
 import subprocess
@@ -122,7 +123,8 @@ def test_a_long_run_draws_a_bar_on_a_terminal():
     elapsed = time.monotonic() - t0
     assert code == 0 and "max |tau|" in out
     assert elapsed > 2.0, "the run is meant to last more than the delay"
-    assert "path IK" in tty and "%|" in tty, tty[-500:]
+    # a phase's bar (path IK, the loads, the distribution: whichever runs past the delay)
+    assert re.search(r"(path IK|loads|distribution): +\d+%\|", tty), tty[-500:]
     assert "\x1b" not in out and "%|" not in out  # the report is clean
 
 

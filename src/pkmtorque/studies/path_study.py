@@ -416,7 +416,11 @@ def run_path(
     res = _track(mech, p.poses, progress, f"{pre}path IK", q0)
     q, j = res.q, res.j
     smin, stask = res.actuation.sigma_min, res.actuation.sigma_task
+    if progress is not None:  # weights and inertia along the path: a phase of its own
+        progress(f"{pre}loads", 0, 1)
     q, loads = path_loads(mech, q, p.poses, w, times=times, period=period, gravity=gravity)
+    if progress is not None:
+        progress(f"{pre}loads", 1, 1)
     if loop_forces is None:
         loop_forces = loads.dynamic
 
