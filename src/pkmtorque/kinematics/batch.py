@@ -322,16 +322,17 @@ class BatchKinematics:
         m = self.task.size if self.task is not None else 0
         pl = self.forward(qs)
         a = np.zeros((n, nc + m, self.nv))  # [J_c; task rows], written in place
-        f = np.empty((n, nc + m))
+        f = np.empty((n, nc + m)) if targets is not None else None  # residuals for IK only
         row = 0
         for lp in self.loops:
             fa, fb = self.frame(pl, lp.fid_a), self.frame(pl, lp.fid_b)
             rows = slice(row, row + lp.size)
-            r = lp.residual(fa.r, fa.p, fb.r, fb.p)
-            if lp.rotation_is_log:  # NaN where the log is ill-conditioned (callers fall back)
-                near = np.linalg.norm(r[:, 3:], axis=1) > np.pi - lie.NEAR_PI
-                r[near] = np.nan
-            f[:, rows] = r
+            if f is not None:
+                r = lp.residual(fa.r, fa.p, fb.r, fb.p)
+                if lp.rotation_is_log:  # NaN where the log is ill-conditioned (callers fall
+                    near = np.linalg.norm(r[:, 3:], axis=1) > np.pi - lie.NEAR_PI  # back)
+                    r[near] = np.nan
+                f[:, rows] = r
             # the loop Jacobian is linear in J_b - J_a: each frame on its own columns
             op = lp.rotation_operator(fa.r, fb.r)
             a[:, rows, fb.cols] += lp.jacobian(fa.r, fb.r, fb.jac, op)
