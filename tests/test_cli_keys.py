@@ -384,3 +384,25 @@ def test_csv_units_are_honoured(capsys, tmp_path, rrr2):
     code, _, err = run(capsys, "trajectory", "2rrr", "--csv", str(bad), "--wrench=-1,-1,0")
     assert code == 2 and err.count("\n") == 1
     assert "column 3 ('rz'): unknown unit 'grad' for an angle (valid: rad, deg, °)" in err
+
+
+def test_bad_directions_and_overflowing_limits_are_input_errors(capsys):
+    code, _, err = run(capsys, "capability", "2rrr", "--limits", "1", "--along", "0,0,0")
+    assert code == 2 and err == "error: --along: '0,0,0' is no direction (all zero)\n"
+    for limits in ("1e400", "-inf:1e999"):
+        code, _, err = run(capsys, "distribute", "2rrr", "--wrench=-1,-1,0", f"--limits={limits}")
+        assert code == 2 and "beyond double precision (write inf for no bound)" in err
+    code, out, err = run(capsys, "distribute", "2rrr", "--wrench=-1,-1,0", "--limits=-inf:inf")
+    assert code == 0, err  # inf itself is no bound
+
+
+def test_a_path_the_limits_cannot_hold_names_the_sample(capsys, tmp_path):
+    spec = yaml.safe_load((URDF / "2rrr.yaml").read_text())
+    spec["urdf"] = str(URDF / spec["urdf"])
+    spec["limits"] = {a: 0.12 for a in spec["actuated"]}  # below part of the min-max peaks
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(spec))
+    argv = ["trajectory", str(tmp_path / "m.yaml"), "--circle", "0.075,0.25,0.03"]
+    argv += ["--samples", "40", "--wrench=-1,-1,0", "--methods", "minmax"]
+    code, _, err = run(capsys, *argv)
+    assert code == 1 and err.count("\n") == 1, err
+    assert re.search(r"at sample \d+ the smallest violation is [0-9.e-]+ N·m; no file written", err)

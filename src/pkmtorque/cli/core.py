@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 import numpy as np
@@ -296,6 +297,13 @@ def _bound(part: str, name: str | None) -> tuple[float, float]:
         raise InputError(f"{what} is not a number or lo:hi pair", key="--limits") from None
     if np.isnan(lo) or np.isnan(hi):
         raise InputError(f"NaN bound in {what}", key="--limits")
+    texts = part.split(":", 1) if ":" in part else [part]
+    for text, v in zip(texts, (lo, hi) if ":" in part else (hi,)):
+        if math.isinf(v) and "inf" not in text.lower():  # 1e400: an overflow, not "none"
+            which = f"{what}: '{text.strip()}'" if ":" in part else what
+            raise InputError(
+                f"{which} is beyond double precision (write inf for no bound)", key="--limits"
+            )
     return lo, hi
 
 

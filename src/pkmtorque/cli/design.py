@@ -203,6 +203,9 @@ def cmd_capability(args) -> int:
     m = len(comps)
     w = None if args.wrench is None else parse_vector(args.wrench, "--wrench", m, comps)
     dirs = [parse_vector(d, "--along", m, comps) for d in args.along or []]
+    for d, text in zip(dirs, args.along or []):
+        if not np.any(d):
+            raise InputError(f"'{text}' is no direction (all zero)", key="--along")
     lo, hi = _bounds(args, mech)
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         free = [

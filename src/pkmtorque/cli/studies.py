@@ -286,10 +286,11 @@ def _methods(text: str) -> tuple[str, ...]:
 def _raise_if_infeasible(st) -> None:
     """minmax enforces the bounds exactly: if it fails, no distribution meets them."""
     if _infeasible(st):
+        k, viol = st.infeasible_at["minmax"]
         raise InfeasibleError(
-            f"{st.name}: no torques within the limits hold this wrench all "
-            "along the path (minmax is infeasible somewhere); no file written",
-            float("nan"),
+            f"{st.name}: no torques within the limits hold this wrench all along the path: "
+            f"at sample {k} the smallest violation is {viol:.6g} {st.unit}; no file written",
+            viol,
         )
 
 

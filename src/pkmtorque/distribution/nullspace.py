@@ -24,7 +24,7 @@ from pkmtorque.errors import InputError
 
 from ._linalg import check_actuation, drop_keep, solve_square
 from .problem import MethodResult, Problem
-from .registry import register_method
+from .registry import METHODS, register_method
 
 __all__ = ["nullspace", "particular_and_null", "best_coefficient", "rref_null_vector"]
 
@@ -128,9 +128,12 @@ def best_coefficient(p: Problem, tp: np.ndarray, tn: np.ndarray) -> np.ndarray:
 def nullspace(p: Problem) -> MethodResult:
     """The paper's particular + null-space solution with vertex search over c."""
     if p.r != 1:
+        any_r = [k for k, rec in METHODS.items() if not rec.square]
         raise InputError(
-            f"method 'nullspace' (Choi, Seo & Lee) handles one redundant actuator, r = 1; j is "
-            f"{p.m} x {p.n} (r = {p.r}); use method='minmax' for any r"
+            f"'nullspace' (Choi, Seo & Lee) handles one redundant actuator, r = 1; j is "
+            f"{p.m} x {p.n} (r = {p.r}); {', '.join(any_r)} handle any r",
+            key="method",
+            valid=any_r,
         )
     if p.N == 0:
         return MethodResult(np.zeros((0, p.n)))

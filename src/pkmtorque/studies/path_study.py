@@ -152,6 +152,8 @@ class PathStudy:
         duty: method -> the duty figures along a timed path (:class:`pkmtorque.dynamics.Duty`).
         static_max_abs: method -> the peak without inertia (gravity only), on a timed path.
         margin: the margin given to the methods that take one (``smooth``), or ``None``.
+        infeasible_at: method -> (the first sample whose efforts break the limits, by how
+            much [N·m or N]), for the methods that do somewhere.
     """
 
     name: str
@@ -184,6 +186,7 @@ class PathStudy:
     duty: dict[str, Any] = field(default_factory=dict)
     static_max_abs: dict[str, float] = field(default_factory=dict)
     margin: float | None = None
+    infeasible_at: dict[str, tuple[int, float]] = field(default_factory=dict)
 
     @property
     def dynamic(self) -> bool:
@@ -477,6 +480,9 @@ def run_path(
         st.max_abs[method] = float(row.max())
         st.residual[method] = float(np.max(d.residual))
         st.feasible[method] = bool(np.all(d.feasible)) if bounded else None
+        if bounded and not st.feasible[method]:
+            k = int(np.argmin(d.feasible))
+            st.infeasible_at[method] = (k, float(d.violation[k]))
         _dynamic_figures(mech, st, q, loads, w, method, tau, loop_forces, margin)
     if not st.tau:
         reasons = "; ".join(f"{m}: {r}" for m, r in st.skipped.items())
