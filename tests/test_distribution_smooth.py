@@ -127,7 +127,10 @@ def test_smooth_in_the_trajectory_report_json_and_figures(capsys, tmp_path):
     )  # fmt: skip
     out, err = capsys.readouterr()
     data = json.loads(out)
-    assert code == 0 and "smooth" in json.dumps(data)
+    assert code == 0 and data["methods"] == ["minmax", "smooth"]
+    mm, sm = data["max_abs"]["minmax"], data["max_abs"]["smooth"]
+    assert mm <= sm <= (1 + DEFAULT_MARGIN) * mm * (1 + 1e-12)
+    assert set(data["peaks"]["smooth"]) == {"A1", "A2", "A3", "A4"}
     mech = pk.load("4rrr")
     path, info = studies.make_path(mech, circle=[0.12, 0.06, 0.04], samples=90)
     st = studies.run_path(mech, path, [-1, -1, 0], methods=("minmax", "smooth"), info=info)
