@@ -1,6 +1,6 @@
 """Benchmark: the required wrench along a timed path, per configuration.
 
-Run: ``python benchmarks/bench_dynamics.py [--samples 2000] [--repeat 3]``.
+Run: ``python benchmarks/bench_dynamics.py [--samples 2000] [--repeat 5]``.
 
 For the vertical 2-RRR (tests/data/vertical_2rrr.yaml), the 8-UPS Gough-Stewart platform and
 the dual UR5, a timed circle of N samples (``pk.track(mech, poses, times=t)``) gives

@@ -188,3 +188,12 @@ def test_multi_dof_and_idle_joints_are_refused():
             delta, [spin, *delta.actuated[:3]], 3, poses=[delta.pose(delta.q0)], wrench=[0, 0, -1]
         )
     assert "idle motion" in str(info.value)
+
+
+def test_a_path_method_is_refused_on_a_grid_of_layouts():
+    mech = pk.load("2rrr")
+    grid = {"x": (0.05, 0.1, 3), "y": (0.24, 0.26, 3)}
+    with pytest.raises(InputError, match="distributes along a path") as exc:
+        layouts(mech, ["A", "E", "C", "B", "F"], 4, grid=grid, hold={"rz": 0.0},
+                wrench=[-1, -1, 0], methods=["minmax", "smooth"])  # fmt: skip
+    assert exc.value.key == "methods"

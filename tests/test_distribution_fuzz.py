@@ -263,3 +263,20 @@ def test_a_subnormal_wrench_is_held_and_data_beyond_range_refused(capsys):
     with pytest.raises(InputError, match="rescale the units") as exc:
         distribute(j * 1e-190, [1e150, 0.0, 0.0])
     assert exc.value.key == "w"
+
+
+def test_the_range_check_holds_on_every_route(capsys):
+    from pkmtorque.cli import main
+    from pkmtorque.errors import InputError
+
+    j = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]])
+    for w in (np.array([1e250, 0.0]), [1e250, 0.0], np.array([[1e250, 0.0]] * 3)):
+        for method in ("minmax", "minnorm"):
+            jj = np.stack([j] * 3) if np.ndim(w) == 2 else j
+            with pytest.raises(InputError, match="beyond") as exc:
+                distribute(jj, w, method)
+            assert exc.value.key == "w"
+    for extra in ([], ["--method", "minnorm"]):
+        assert main(["distribute", "2rrr", "--wrench", "1e250,0,0", *extra]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: --wrench:") and err.count("\n") == 1, err

@@ -116,6 +116,9 @@ def test_missing_mesh_is_a_warning(capsys, tmp_path):
     code, out, err = run(capsys, "show", str(mech), "--html", str(page))
     assert code == 0 and page.is_file()
     assert re.search(r"^warning: .*mesh 'package:///missing.stl' not found", err, re.M)
+    # the option that fixes it is named, not the library's parameter
+    assert re.search(r"^warning: .*--package-dir: mesh .* -- link '\w+' is drawn", err, re.M)
+    assert "package_dirs" not in err
 
 
 def test_open_no_wait_starts_and_stops_the_viewer(capsys, monkeypatch):

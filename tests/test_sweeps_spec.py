@@ -197,3 +197,11 @@ def test_the_plan_holds_the_nominal_path_and_the_bundle(tmp_path):
     assert plan.study.task == mech.task and plan.mechanism == mech.name
     assert [f for f, _ in plan.bundle.files] == ["2rrr_param.yaml", "2rrr.urdf.xacro"]
     assert plan.info["nominal"] == {"l1": "0.2", "l4": "0.2"} and len(plan.designs) == 2
+
+
+def test_a_path_method_is_refused_on_a_grid_at_its_line(tmp_path):
+    grid = {"x": [0.05, 0.1, 3], "y": [0.24, 0.26, 3], "hold": {"rz": 0.0}}
+    path = write(tmp_path, path=None, grid=grid, methods=["minmax", "smooth"])
+    err = fails(path, "'smooth' distributes along a path", key="methods[1]")
+    assert err.line == line_of(path, "- smooth") and "minmax" in err.valid
+    read_sweep_spec(write(tmp_path, methods=["minmax", "smooth"]))  # along a path it is fine

@@ -54,6 +54,7 @@ __all__ = [
 OPTIONS: dict[str, tuple[str, ...]] = {
     "pose": ("--pose",),
     "wrench": ("--wrench",),
+    "w": ("--wrench",),  # distribute(j, w): the wrench the actuators deliver
     "samples": ("--samples",),
     "hold": ("--hold",),
     "end_effector": ("--end-effector",),

@@ -440,6 +440,7 @@ def cmd_distribute(args) -> int:
         "name": mech.name,
         "pose": dict(zip(mech.task, pose)),
         "method": d.method,
+        **({} if args.margin is None else {"margin": args.margin}),
         "actuated": list(mech.actuated),
         "tau": d.tau,
         "max_abs": d.max_abs,

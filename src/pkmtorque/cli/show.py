@@ -19,6 +19,7 @@ from .common import (
     mechanism_inputs,
     parse_pose,
     parse_vector,
+    restate,
 )
 
 __all__ = ["register", "cmd_show"]
@@ -182,7 +183,12 @@ def _show(args, mech, out: OutputFiles) -> int:
             viewer = viz.serve(mech, q, tau=tau, wrench=w, **kw)
     for wm in caught:
         if issubclass(wm.category, viz.VizWarning):
-            print(f"warning: {wm.message}", file=sys.stderr)
+            w_ = wm.message
+            if isinstance(w_.error, PkmError):  # the library's key named as the option
+                text = f"{restate(w_.error, args)} -- {w_.consequence}"
+            else:
+                text = str(w_)
+            print(f"warning: {text}", file=sys.stderr)
     if viewer is None:
         return 0
     url = viewer.url

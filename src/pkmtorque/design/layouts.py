@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .. import distribution
 from ..actuation import singularity_error
 from ..errors import InputError, NameNotFound
 from ..kinematics import track
@@ -270,6 +271,9 @@ def layouts(
         raise InputError(f"{n_layouts} layouts: at most {MAX_LAYOUTS} are enumerated", key="count")
     w = check_wrench(mech, wrench)
     methods = check_methods(methods)
+    if grid is not None:  # unrelated points: no path method
+        for m in methods:
+            distribution.require_pointwise(m, key="methods")
     if poses is not None and hasattr(poses, "poses"):
         poses = poses.poses
     _, jc, je, region = _region(mech, poses, grid, hold, q0)

@@ -295,14 +295,7 @@ def workspace(
         InputError / NameNotFound / ShapeError: a bad grid, hold, wrench, method or bound.
     """
     mech.require_end_effector()
-    if distribution.method(method).along_path:  # NameNotFound (key "method") before any work
-        points = [k for k, r in distribution.METHODS.items() if not r.along_path]
-        raise InputError(
-            f"{method!r} distributes along a path (its cap is the whole batch's peak), not "
-            f"over a grid of unrelated points; use one of {', '.join(points)}",
-            key="method",
-            valid=points,
-        )
+    distribution.require_pointwise(method)  # before any work
     g = make_grid(mech.task, mech.pose(mech.q0), grid, hold)
     w = None if wrench is None else check_wrench(mech, wrench)
     lo, hi = check_bounds(mech, lower, upper)

@@ -19,7 +19,15 @@ from .minnorm import minnorm, weighted
 from .nonredundant import nonredundant
 from .nullspace import nullspace
 from .problem import MethodResult, Problem, validate
-from .registry import METHODS, MethodRecord, method, record_field, register, register_method
+from .registry import (
+    METHODS,
+    MethodRecord,
+    method,
+    record_field,
+    register,
+    register_method,
+    require_pointwise,
+)
 from .result import Distribution
 from .smooth import smooth
 
@@ -39,6 +47,7 @@ __all__ = [
     "Problem",
     "distribute",
     "method",
+    "require_pointwise",
     "record_field",
     "register",
     "register_method",

@@ -14,7 +14,7 @@ import numpy as np
 
 from pkmtorque.errors import InfeasibleError, InputError
 
-from .problem import WEIGHT_RATIO, MethodResult, Problem, actuator_names, validate
+from .problem import DATA_RANGE, WEIGHT_RATIO, MethodResult, Problem, actuator_names, validate
 from .registry import METHODS, MethodRecord
 from .registry import method as method_record
 from .result import Distribution
@@ -232,6 +232,8 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     m, n = j.shape
     if w.shape[0] != m or not 0 < m <= n:
         return None
+    if max(map(abs, w.tolist())) > DATA_RANGE or max(map(abs, j.ravel().tolist())) > DATA_RANGE:
+        return None  # the validation refuses it
     lo, hi = None, None
     if lower is not None or upper is not None:
         lo, hi = _plain_bound(lower, n, -np.inf), _plain_bound(upper, n, np.inf)

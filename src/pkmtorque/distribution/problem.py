@@ -18,7 +18,15 @@ import numpy as np
 
 from pkmtorque.errors import InputError, NameNotFound, ShapeError
 
-__all__ = ["Problem", "MethodResult", "validate", "actuator_list", "actuator_names", "WEIGHT_RATIO"]
+__all__ = [
+    "Problem",
+    "MethodResult",
+    "validate",
+    "actuator_list",
+    "actuator_names",
+    "WEIGHT_RATIO",
+    "DATA_RANGE",
+]
 
 # Largest max(weights) / min(weights). minmax is exact to 1e-9 up to ~1e6; beyond, its
 # certificate (is_optimal) says whether 1e-9 was reached; beyond 1e12 answers can be far off.

@@ -29,6 +29,7 @@ __all__ = [
     "register",
     "register_method",
     "method",
+    "require_pointwise",
     "record_field",
 ]
 
@@ -140,6 +141,26 @@ def register_method(name: str, **facts: Any) -> Callable[[Solver], Solver]:
         return fn
 
     return deco
+
+
+def require_pointwise(name: str, key: str = "method") -> MethodRecord:
+    """The record of ``name``, which must answer each configuration on its own (not
+    :attr:`MethodRecord.along_path`): for grids of unrelated points.
+
+    Raises:
+        NameNotFound: no such method.
+        InputError: a path method (``smooth``), with the methods that serve a grid.
+    """
+    rec = method(name)
+    if rec.along_path:
+        points = [k for k, r in METHODS.items() if not r.along_path]
+        raise InputError(
+            f"{name!r} distributes along a path (its cap is the whole batch's peak), not "
+            f"over a grid of unrelated points; use one of {', '.join(points)}",
+            key=key,
+            valid=points,
+        )
+    return rec
 
 
 def method(name: str) -> MethodRecord:

@@ -208,6 +208,15 @@ def parse_sweep_spec(data: Any, path: str | Path | None = None) -> SweepSpec:
     base = path.parent if path is not None else Path.cwd()
     levels, ranges, samples, seed = _designs(at, data)
     study = _study(at, data, base)
+    methods = _methods(at, data.get("methods"))
+    if "grid" in data:  # unrelated points: no path method
+        from ..distribution import require_pointwise
+
+        for k, m in enumerate(methods):
+            try:
+                require_pointwise(m)
+            except InputError as exc:
+                raise at.error(f"methods[{k}]", exc.detail, value=m, valid=exc.valid) from None
     return SweepSpec(
         name=str(data.get("name") or (path.stem if path is not None else "sweep")),
         mechanism=_mechanism(at, data.get("mechanism"), base),
@@ -217,7 +226,7 @@ def parse_sweep_spec(data: Any, path: str | Path | None = None) -> SweepSpec:
         samples=samples,
         random_seed=seed,
         wrench=_numbers(at, "wrench", data.get("wrench"), required=True),
-        methods=_methods(at, data.get("methods")),
+        methods=methods,
         layouts=_layouts(at, data.get("layouts")),
         description=str(data.get("description") or ""),
         source=path,

@@ -37,7 +37,16 @@ __all__ = [
 
 
 class VizWarning(UserWarning):
-    """A piece of geometry could not be drawn (e.g. a missing mesh): drawn as a skeleton."""
+    """A piece of geometry could not be drawn (e.g. a missing mesh): drawn as a skeleton.
+
+    Attributes:
+        error: the :class:`~pkmtorque.errors.PkmError` behind it, or ``None``.
+        consequence: what was done instead (``"link 'rod' is drawn without it"``).
+    """
+
+    def __init__(self, message: str, error: Exception | None = None, consequence: str = ""):
+        super().__init__(message)
+        self.error, self.consequence = error, consequence
 
 
 @dataclass(frozen=True)
@@ -218,7 +227,8 @@ def _visual(link: str, vis, named, urdf_path: Path, package_dirs, strict: bool) 
         except InputError as exc:
             if strict:
                 raise
-            warnings.warn(f"{exc} -- link '{link}' is drawn without it", VizWarning, stacklevel=4)
+            then = f"link '{link}' is drawn without it"
+            warnings.warn(VizWarning(f"{exc} -- {then}", exc, then), stacklevel=4)
             return None
         return Visual(link, "mesh", origin, sc, rgba, path)
     return None
