@@ -61,8 +61,8 @@ from ._batch import (
     unit_rows,
 )
 from ._leastnorm import least_norm, least_norm_qp, least_violation
-from ._reduced import minmax_reduced
-from ._solvers import BIG, daqp_loop, linprog_solve
+from ._reduced import least_violation_reduced, minmax_reduced
+from ._solvers import BIG, INFEASIBLE, daqp_loop, linprog_solve
 
 __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows"]
 
@@ -178,7 +178,7 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
     hard = np.flatnonzero(~opt)
     red = None
     if hard.size:  # the same problem in null-space coordinates (no equality rows)
-        red = minmax_reduced(j[hard], w[hard], s, lo[hard], hi[hard], tol)
+        red = _reduced_answers(j[hard], w[hard], s, lo[hard], hi[hard], tol, F[hard])
         # last resort, HiGHS: where no formulation gave an optimum (an uncertified one at
         # cond(j) ~ 1e10 stays: no double-precision method certifies it to 1e-9)
         for i in np.flatnonzero(np.isnan(red.lower_bound) & red.feasible):
@@ -216,6 +216,25 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
     if red is not None:  # the null-space answers, where HiGHS did not replace them
         keep = ~opt[hard]
         out.put(hard[keep], red.take(keep))
+    return out
+
+
+def _reduced_answers(j, w, s, lo, hi, tol, flags) -> Solved:
+    """:func:`._reduced.minmax_reduced` for the configurations DAQP did not settle in the
+    efforts; those it proved infeasible are confirmed by the least-violation LP alone (one LP
+    instead of two), and only where that finds no violation after all (j near singular)
+    solved as min-max again."""
+    out = Solved.empty(len(j), j.shape[2])
+    inf = np.flatnonzero(flags == INFEASIBLE)
+    if inf.size:
+        lv = least_violation_reduced(j[inf], w[inf], lo[inf], hi[inf])
+        done = ~lv.feasible
+        out.put(inf[done], lv.take(done))
+        rest = np.setdiff1d(np.arange(len(j)), inf[done])
+    else:
+        rest = np.arange(len(j))
+    if rest.size:
+        out.put(rest, minmax_reduced(j[rest], w[rest], s, lo[rest], hi[rest], tol))
     return out
 
 
