@@ -85,6 +85,7 @@ class BlockSolver:
         self.shape = pattern.shape
         self.blocks: list[Block] = []
         self._plan: list | None = None
+        self._plan_t: list | None = None
         r, c = pattern.shape
         if r == 0 or r > c:
             return
@@ -218,21 +219,38 @@ class BlockSolver:
         """
         if not self.square:
             raise ValueError("solve_transposed needs a square block structure")
-        self._prepare()
+        plan = self._transposed_plan()
         vector = b.ndim == 2
         if vector:
             b = b[..., None]
         n, r, _ = a.shape
         k = b.shape[2]
         x = np.zeros((n, r, k))
-        for rows, cols, _, _ in reversed(self._plan):
+        for rows, cols, flat_rows, flat_cols, solved in plan:
             nb, size = rows.shape
-            flat = cols.reshape(-1)
-            rhs = b[:, flat] - np.swapaxes(a[:, :, flat], 1, 2) @ x
-            m = np.swapaxes(_gather(a, rows, cols), 1, 2)
+            rhs = b[:, flat_cols]
+            if solved is not None:  # the rows of the stages solved so far (x is zero elsewhere)
+                rhs = rhs - np.swapaxes(_sub(a, solved, flat_cols), 1, 2) @ x[:, solved]
+            if nb == 1:
+                m = np.swapaxes(_sub(a, flat_rows, flat_cols), 1, 2)
+            else:
+                m = np.swapaxes(_gather(a, rows, cols), 1, 2)
             sol = small_solve(m, rhs.reshape(n * nb, size, k))
-            x[:, rows.reshape(-1)] = sol.reshape(n, -1, k)
+            x[:, flat_rows] = sol.reshape(n, -1, k)
         return x[..., 0] if vector else x
+
+    def _transposed_plan(self) -> list:
+        """The stages in reverse order, each with its rows and columns (slices where
+        contiguous) and the rows of the stages before it in that order (``None`` for none)."""
+        if self._plan_t is None:
+            self._prepare()
+            self._plan_t, solved = [], []
+            for rows, cols, _, _ in reversed(self._plan):
+                flat_rows, flat_cols = rows.reshape(-1), cols.reshape(-1)
+                prior = _index(np.sort(np.array(solved, dtype=int))) if solved else None
+                self._plan_t.append((rows, cols, _index(flat_rows), _index(flat_cols), prior))
+                solved += flat_rows.tolist()
+        return self._plan_t
 
     def _prepare(self) -> None:
         if self._plan is None:
@@ -275,6 +293,20 @@ class BlockSolver:
                 sol = mt @ small_solve(m @ mt, rhs)
             x[:, cols.reshape(-1)] = sol.reshape(n, -1, k)
         return x[..., 0] if vector else x
+
+
+def _index(idx: np.ndarray) -> np.ndarray | slice:
+    """Indices as a slice where they are contiguous and increasing (a view, not a copy)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+def _sub(a: np.ndarray, rows: np.ndarray | slice, cols: np.ndarray | slice) -> np.ndarray:
+    """``a[:, rows][:, :, cols]`` for stacked (N, r, c) ``a`` (a view where both are slices)."""
+    if isinstance(rows, slice) or isinstance(cols, slice):
+        return a[:, rows, cols]
+    return a[:, rows[:, None], cols[None, :]]
 
 
 def _gather(a: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
