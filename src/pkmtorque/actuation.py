@@ -286,8 +286,16 @@ class ActuationSolver:
             out = (np.swapaxes(b, 1, 2) @ h[..., None])[..., 0]
             out[~ok] = np.nan
             return out
+        return self.balance_system(np.concatenate([jc, je], axis=1), h)
+
+    def balance_system(self, system: np.ndarray, h: np.ndarray) -> np.ndarray:
+        """:meth:`balance` for the stacked ``[J_c; J_e]`` (N, nc + m, nv) (no copy of it
+        where every row is independent)."""
+        if not self.has_square_route:
+            return self.balance(system[:, : self.nc], system[:, self.nc :], h)
         rows = self.rows
-        a = np.concatenate([jc, je], axis=1)[:, rows]
+        whole = rows.size == system.shape[1] and np.array_equal(rows, np.arange(rows.size))
+        a = system if whole else system[:, rows]
         task = np.flatnonzero(rows >= self.nc)
         order = np.argsort(rows[task] - self.nc)  # (task rows in task order)
         with np.errstate(all="ignore"):

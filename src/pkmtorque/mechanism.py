@@ -499,10 +499,16 @@ class Mechanism:
         """J_c (N, nc, nv) and J_e (N, m, nv) at N configurations by the vectorised
         kinematics, cross-checked against Pinocchio at a few of them; ``None`` where that
         route does not apply (then ask :meth:`jacobians` one by one)."""
+        a = self.batch_system(qs)
+        return None if a is None else (a[:, : self.nc], a[:, self.nc :])
+
+    def batch_system(self, qs: np.ndarray) -> np.ndarray | None:
+        """``[J_c; J_e]`` (N, nc + m, nv) as :meth:`batch_jacobians` has them, stacked."""
         if not self.batch.supported:
             return None
-        jc, je = self.batch.jacobians(qs)
-        return (jc, je) if kinematics.agrees_with_pinocchio(self, qs, jc, je, samples=5) else None
+        ev = self.batch.evaluate(qs)
+        ok = kinematics.agrees_with_pinocchio(self, qs, ev.jc, ev.je, samples=5)
+        return ev.system if ok else None
 
     # ------------------------------------------------------------------ actuation
     def actuation(self, q: np.ndarray) -> Actuation:

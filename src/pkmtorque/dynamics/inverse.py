@@ -238,12 +238,11 @@ def _batched_task_wrench(mech: Mechanism, inp: _Inputs) -> np.ndarray | None:
     n = len(inp.q)
     if n < 16 or mech.idle != 0 or not mech.system_rows.size:
         return None
-    fast = mech.batch_jacobians(inp.q)
-    if fast is None:
+    system = mech.batch_system(inp.q)
+    if system is None:
         return None
-    jc, je = fast
     h = generalized_forces(mech, inp.q, inp.v, inp.a, inp.g)
-    return mech.actuation_solver(mech.actuator_dofs).balance(jc, je, h)
+    return mech.actuation_solver(mech.actuator_dofs).balance_system(system, h)
 
 
 def dynamic_acceleration(

@@ -101,6 +101,8 @@ class Evaluation(NamedTuple):
         f: the IK residual ``[loops; task error]`` (N, nc + m), or ``None`` without targets.
         a: its Jacobian (N, nc + m, nv), or ``None``.
         pose: the task poses (N, m), or ``None``.
+        system: without targets, ``[J_c; J_e]`` (N, nc + m, nv), of which jc and je are
+            views; else ``None``.
     """
 
     jc: np.ndarray
@@ -108,6 +110,7 @@ class Evaluation(NamedTuple):
     f: np.ndarray | None = None
     a: np.ndarray | None = None
     pose: np.ndarray | None = None
+    system: np.ndarray | None = None
 
 
 def _joint_kind(jm, s: np.ndarray) -> tuple[str, np.ndarray | None] | str:
@@ -340,13 +343,14 @@ class BatchKinematics:
             row += lp.size
         jc = a[:, :nc]
         if self.task is None:
-            return Evaluation(jc, np.zeros((n, 0, self.nv)))
+            return Evaluation(jc, a[:, nc:], system=a)
         frames = [self.frame(pl, fid) for fid in self.task.fids]
-        je = np.zeros((n, m, self.nv))
+        # without targets the task rows of a are J_e's (the IK's task rows differ)
+        je = a[:, nc:] if targets is None else np.zeros((n, m, self.nv))
         for block, sl, fr in zip(self.task.blocks, self.task.slices, frames):
             je[:, sl, fr.cols] = fr.jac[:, block.rows]
         if targets is None:
-            return Evaluation(jc, je)
+            return Evaluation(jc, je, system=a)
         pose = self.task.pose([(fr.r, fr.p) for fr in frames])
         for block, sl, fr in zip(self.task.blocks, self.task.slices, frames):
             err, tj = block.error(fr.r, fr.p, fr.jac, targets[:, sl])
