@@ -177,9 +177,25 @@ class BatchKinematics:
         self._support = {0: []}
         for jnt in self._joints:
             self._support[jnt.jid] = self._support[jnt.parent] + [jnt.jid]
-        self._frames: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}
+        self._frames: dict[int, tuple] = {}
+        self._consts: dict[int, np.ndarray] = {}
 
     # ------------------------------------------------------------------ kinematics
+    def _constants(self, jnt: _Joint) -> list[np.ndarray]:
+        """The constant right factors of a joint's placement in its parent's world rotation:
+        for a revolute joint ``r0, r0 K, r0 K^2`` (Rodrigues, ``R_j = I + s K + (1 - c) K^2``)
+        and ``[r0 axis, p0]``, else ``r0`` and ``p0``. Separate factors give contiguous
+        products (elementwise work on strided (N, 3, 3) slices costs several times more)."""
+        if jnt.jid not in self._consts:
+            r0, p0 = jnt.r0, jnt.p0[:, None]
+            if jnt.kind in ("R", "RUB"):
+                k = lie.skew(jnt.axis)
+                tail = np.hstack([(r0 @ jnt.axis)[:, None], p0])
+                self._consts[jnt.jid] = [r0, r0 @ k, r0 @ k @ k, tail]
+            else:
+                self._consts[jnt.jid] = [r0, p0]
+        return self._consts[jnt.jid]
+
     def forward(self, qs: np.ndarray) -> Placements:
         """World placements of every joint at N configurations (and the world axes of the
         1-DOF joints)."""
@@ -188,62 +204,82 @@ class BatchKinematics:
         rot: list[np.ndarray] = [np.broadcast_to(_I3, (n, 3, 3))] + [None] * (nj - 1)
         pos: list[np.ndarray] = [np.zeros((n, 3))] + [None] * (nj - 1)
         axes: list[np.ndarray | None] = [None] * nj
-        for jid, parent, r0, p0, kind, axis, iq, _ in self._joints:
-            rp, pp = rot[parent], pos[parent]
+        for jnt in self._joints:
+            jid, kind, iq = jnt.jid, jnt.kind, jnt.iq
+            # every product has a constant right factor: one gemm over the N samples each
+            rp = np.ascontiguousarray(rot[jnt.parent]).reshape(3 * n, 3)
+            prods = [(rp @ m).reshape(n, 3, m.shape[1]) for m in self._constants(jnt)]
+            pos[jid] = pos[jnt.parent] + prods[-1][:, :, -1]
             if kind in ("R", "RUB"):
                 if kind == "R":
                     c, s = np.cos(qs[:, iq]), np.sin(qs[:, iq])
                 else:
                     c, s = qs[:, iq], qs[:, iq + 1]
-                # Rodrigues, R_j = I + s K + (1 - c) K^2, folded into the parent's rotation:
-                # every product has a constant right factor (one gemm over the N samples)
-                k = lie.skew(axis)
-                both = _rmul(rp, np.hstack([r0, r0 @ k, r0 @ k @ k, (r0 @ axis)[:, None]]))
-                rot[jid] = (
-                    both[:, :, 0:3]
-                    + s[:, None, None] * both[:, :, 3:6]
-                    + (1 - c)[:, None, None] * both[:, :, 6:9]
-                )
-                axes[jid] = both[:, :, 9]
-                pos[jid] = pp + _rmul(rp, p0[:, None])[:, :, 0]
+                base, k1, k2, tail = prods
+                r = s[:, None, None] * k1
+                r += base
+                k2 *= (1 - c)[:, None, None]
+                r += k2
+                rot[jid] = r
+                axes[jid] = tail[:, :, 0]
                 continue
-            base_r = _rmul(rp, r0)
-            base_p = pp + _rmul(rp, p0[:, None])[:, :, 0]
+            base_r = prods[0]
             if kind == "FF":
                 rot[jid] = base_r @ lie.quat_to_matrix(qs[:, iq + 3 : iq + 7])
-                pos[jid] = base_p + np.einsum("nij,nj->ni", base_r, qs[:, iq : iq + 3])
+                pos[jid] = pos[jid] + np.einsum("nij,nj->ni", base_r, qs[:, iq : iq + 3])
             elif kind == "SPH":
                 rot[jid] = base_r @ lie.quat_to_matrix(qs[:, iq : iq + 4])
-                pos[jid] = base_p
             else:  # P
                 rot[jid] = base_r
-                axes[jid] = _rmul(base_r, axis[:, None])[:, :, 0]
-                pos[jid] = base_p + axes[jid] * qs[:, iq, None]
+                axes[jid] = _rmul(base_r, jnt.axis[:, None])[:, :, 0]
+                pos[jid] = pos[jid] + axes[jid] * qs[:, iq, None]
         return Placements(rot, pos, axes)
 
-    def frame(self, pl: Placements, fid: int) -> FrameBatch:
-        """World placement and LWA Jacobian of a frame, on its support's columns only."""
+    def _frame_plan(self, fid: int) -> tuple:
+        """(parent joint, local placement (3, 4), columns, runs): the support in runs of
+        revolute joints (evaluated together) and single other joints."""
         if fid not in self._frames:
             f = self.model.frames[fid]
             jid = f.parentJoint
-            cols = []
+            cols: list[int] = []
+            runs: list[tuple[str, list[int]]] = []
             for j in self._support[jid]:
                 jnt = self._joints[j - 1]
                 cols += list(range(jnt.iv, jnt.iv + {"FF": 6, "SPH": 3}.get(jnt.kind, 1)))
-            self._frames[fid] = (
-                jid,
-                np.hstack([f.placement.rotation, f.placement.translation[:, None]]),
-                _columns(cols),
-            )
-        jid, local, cols = self._frames[fid]
+                kind = "R" if jnt.kind in ("R", "RUB") else jnt.kind
+                if kind == "R" and runs and runs[-1][0] == "R":
+                    runs[-1][1].append(j)
+                else:
+                    runs.append((kind, [j]))
+            local = np.hstack([f.placement.rotation, f.placement.translation[:, None]])
+            self._frames[fid] = (jid, local, _columns(cols), runs)
+        return self._frames[fid]
+
+    def frame(self, pl: Placements, fid: int) -> FrameBatch:
+        """World placement and LWA Jacobian of a frame, on its support's columns only."""
+        jid, local, cols, runs = self._frame_plan(fid)
         rp = _rmul(pl.rot[jid], local)
         r, p = rp[:, :, :3], pl.pos[jid] + rp[:, :, 3]
         n = p.shape[0]
         width = cols.stop - cols.start if isinstance(cols, slice) else cols.size
         jac = np.empty((n, 6, width))  # every entry is written below
         k = 0
-        for j in self._support[jid]:
-            kind = self._joints[j - 1].kind
+        for kind, joints in runs:
+            if kind == "R":  # w = a, v = a x (p - p_j), for the run's joints at once
+                if len(joints) == 1:
+                    a = pl.axes[joints[0]]
+                    jac[:, :3, k] = lie.cross(a, p - pl.pos[joints[0]])
+                    jac[:, 3:, k] = a
+                    k += 1
+                    continue
+                w = len(joints)
+                a = np.stack([pl.axes[j] for j in joints], axis=1)  # (N, w, 3)
+                d = p[:, None, :] - np.stack([pl.pos[j] for j in joints], axis=1)
+                jac[:, :3, k : k + w] = np.swapaxes(lie.cross(a, d), 1, 2)
+                jac[:, 3:, k : k + w] = np.swapaxes(a, 1, 2)
+                k += w
+                continue
+            j = joints[0]
             if kind in ("FF", "SPH"):
                 ang = pl.rot[j]  # (N, 3, 3): world axes of the joint frame
                 if kind == "FF":
@@ -254,14 +290,9 @@ class BatchKinematics:
                 jac[:, :3, k : k + 3] = -lie.cross_rows(p - pl.pos[j], ang)
                 jac[:, 3:, k : k + 3] = ang
                 k += 3
-            elif kind == "P":
+            else:  # P
                 jac[:, :3, k] = pl.axes[j]
                 jac[:, 3:, k] = 0.0
-                k += 1
-            else:
-                a = pl.axes[j]
-                jac[:, :3, k] = lie.cross(a, p - pl.pos[j])
-                jac[:, 3:, k] = a
                 k += 1
         return FrameBatch(r, p, cols, jac)
 
