@@ -55,6 +55,13 @@ def _columns(cols: list[int]) -> np.ndarray | slice:
     return np.array(cols, dtype=int)
 
 
+def _disjoint(a: np.ndarray | slice, b: np.ndarray | slice) -> bool:
+    """Whether two column slices share no column (``False`` for index arrays)."""
+    if not (isinstance(a, slice) and isinstance(b, slice)):
+        return False
+    return a.stop <= b.start or b.stop <= a.start
+
+
 def _rmul(a: np.ndarray, m: np.ndarray) -> np.ndarray:
     """``a @ m`` for stacked (N, 3, 3) ``a`` and a constant (3, k) ``m``: one BLAS product
     over the N samples instead of N small ones."""
@@ -236,7 +243,8 @@ class BatchKinematics:
         return Placements(rot, pos, axes)
 
     def _frame_plan(self, fid: int) -> tuple:
-        """(parent joint, local placement (3, 4), columns, runs): the support in runs of
+        """(parent joint, local placement (rotation, translation (3, 1)), columns, runs): the
+        support in runs of
         revolute joints (evaluated together) and single other joints."""
         if fid not in self._frames:
             f = self.model.frames[fid]
@@ -251,15 +259,15 @@ class BatchKinematics:
                     runs[-1][1].append(j)
                 else:
                     runs.append((kind, [j]))
-            local = np.hstack([f.placement.rotation, f.placement.translation[:, None]])
+            local = (f.placement.rotation.copy(), f.placement.translation[:, None].copy())
             self._frames[fid] = (jid, local, _columns(cols), runs)
         return self._frames[fid]
 
     def frame(self, pl: Placements, fid: int) -> FrameBatch:
         """World placement and LWA Jacobian of a frame, on its support's columns only."""
-        jid, local, cols, runs = self._frame_plan(fid)
-        rp = _rmul(pl.rot[jid], local)
-        r, p = rp[:, :, :3], pl.pos[jid] + rp[:, :, 3]
+        jid, (r_local, p_local), cols, runs = self._frame_plan(fid)
+        r = _rmul(pl.rot[jid], r_local)  # (contiguous: the loops' products take it faster)
+        p = pl.pos[jid] + _rmul(pl.rot[jid], p_local)[:, :, 0]
         n = p.shape[0]
         width = cols.stop - cols.start if isinstance(cols, slice) else cols.size
         jac = np.empty((n, 6, width))  # every entry is written below
@@ -369,8 +377,12 @@ class BatchKinematics:
                 f[:, rows] = r
             # the loop Jacobian is linear in J_b - J_a: each frame on its own columns
             op = lp.rotation_operator(fa.r, fb.r)
-            a[:, rows, fb.cols] += lp.jacobian(fa.r, fb.r, fb.jac, op)
-            a[:, rows, fa.cols] -= lp.jacobian(fa.r, fb.r, fa.jac, op)
+            a[:, rows, fb.cols] = lp.jacobian(fa.r, fb.r, fb.jac, op)  # (the rows were zero)
+            ja = lp.jacobian(fa.r, fb.r, fa.jac, op)
+            if _disjoint(fa.cols, fb.cols):  # (a view: written in place)
+                np.negative(ja, out=a[:, rows, fa.cols])
+            else:
+                a[:, rows, fa.cols] -= ja
             row += lp.size
         jc = a[:, :nc]
         if self.task is None:
