@@ -133,11 +133,11 @@ def generalized_forces(
     """
     model = mech.model
     data = model.createData()
-    out = np.empty((len(qs), model.nv))
+    if not len(qs):
+        return np.empty((0, model.nv))
+    rnea = pin.rnea
     with _gravity(model, gravity):
-        for k in range(len(qs)):
-            out[k] = pin.rnea(model, data, qs[k], vs[k], accs[k])
-    return out
+        return np.array([rnea(model, data, q, v, a) for q, v, a in zip(qs, vs, accs)])
 
 
 def mass_matrices(mech: Mechanism, qs: np.ndarray) -> np.ndarray:
