@@ -31,6 +31,7 @@ __all__ = [
     "Actuation",
     "ActuationSolver",
     "null_space",
+    "rows_of",
     "independent_rows",
     "singular_extremes",
     "square_rows",
@@ -257,7 +258,7 @@ class ActuationSolver:
         rows = self.rows
         if not rows.size:
             raise InputError("no independent system rows: the velocity map needs them", key="rows")
-        a = np.concatenate([jc, je], axis=1)[:, rows]
+        a = rows_of(np.concatenate([jc, je], axis=1), rows)
         n, m = a.shape[0], je.shape[1]
         rhs = np.zeros((len(rows), m))
         task_rows = np.flatnonzero(rows >= self.nc)
@@ -294,8 +295,7 @@ class ActuationSolver:
         if not self.has_square_route:
             return self.balance(system[:, : self.nc], system[:, self.nc :], h)
         rows = self.rows
-        whole = rows.size == system.shape[1] and np.array_equal(rows, np.arange(rows.size))
-        a = system if whole else system[:, rows]
+        a = rows_of(system, rows)
         task = np.flatnonzero(rows >= self.nc)
         order = np.argsort(rows[task] - self.nc)  # (task rows in task order)
         with np.errstate(all="ignore"):
@@ -341,6 +341,14 @@ class ActuationSolver:
             return np.linalg.solve(a, rhs)
         at = np.swapaxes(a, 1, 2)
         return at @ np.linalg.solve(a @ at, rhs)
+
+
+def rows_of(a: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``a[:, rows]`` for stacked (N, r, c) ``a``: ``a`` itself (no copy) where ``rows`` are all
+    its rows in order."""
+    if rows.size == a.shape[1] and np.array_equal(rows, np.arange(rows.size)):
+        return a
+    return a[:, rows]
 
 
 def singular_extremes(j: np.ndarray, refine: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:

@@ -86,6 +86,7 @@ class BlockSolver:
         self.blocks: list[Block] = []
         self._plan: list | None = None
         self._plan_t: list | None = None
+        self._plan_f: list | None = None
         r, c = pattern.shape
         if r == 0 or r > c:
             return
@@ -269,30 +270,53 @@ class BlockSolver:
             numpy.linalg.LinAlgError: a diagonal block is singular at some sample (the caller
                 decides what that means).
         """
-        self._prepare()
         vector = b.ndim == 2
         if vector:
             b = b[..., None]
         n, _, c = a.shape
         k = b.shape[2]
         x = np.zeros((n, c, k))
-        for rows, cols, known, square in self._plan:
+        for rows, cols, flat_rows, flat_cols, known, square in self._forward_plan():
             nb, r = rows.shape
             if r == 0:
                 continue
-            flat = rows.reshape(-1)
-            rhs = b[:, flat]
-            if known:  # x holds the solved columns and zeros elsewhere
-                rhs = rhs - a[:, flat] @ x
-            m = _gather(a, rows, cols)
+            rhs = b[:, flat_rows]
+            if known is not None:  # the columns solved so far (x is zero elsewhere)
+                rhs = rhs - _sub(a, flat_rows, known) @ x[:, known]
+            m = _sub(a, flat_rows, flat_cols) if nb == 1 else _gather(a, rows, cols)
             rhs = rhs.reshape(n * nb, r, k)
             if square:
                 sol = small_solve(m, rhs)
             else:  # minimum norm: m^T (m m^T)^-1 rhs
                 mt = np.swapaxes(m, -1, -2)
                 sol = mt @ small_solve(m @ mt, rhs)
-            x[:, cols.reshape(-1)] = sol.reshape(n, -1, k)
+            x[:, flat_cols] = sol.reshape(n, -1, k)
         return x[..., 0] if vector else x
+
+    def _forward_plan(self) -> list:
+        """The stages in order, each with its rows and columns (slices where contiguous), the
+        columns its rows involve among those solved before it (``None`` for none), and
+        whether it is square."""
+        if self._plan_f is None:
+            self._prepare()
+            self._plan_f = []
+            solved: set[int] = set()
+            for stage in self._stages():
+                rows = np.stack([blk.rows for blk in stage])
+                cols = np.stack([blk.cols for blk in stage])
+                known = sorted({int(c) for blk in stage for c in blk.known} & solved)
+                self._plan_f.append(
+                    (
+                        rows,
+                        cols,
+                        _index(rows.reshape(-1)),
+                        _index(cols.reshape(-1)),
+                        _index(np.array(known, dtype=int)) if known else None,
+                        stage[0].square,
+                    )
+                )
+                solved |= set(cols.reshape(-1).tolist())
+        return self._plan_f
 
 
 def _index(idx: np.ndarray) -> np.ndarray | slice:

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..actuation import Actuation, singularity_error
+from ..actuation import Actuation, rows_of, singularity_error
 from ..dynamics import check_times, timed_derivatives
 from ..errors import InputError, KinematicsError, SingularityError
 from . import continuation, singular
@@ -381,7 +381,7 @@ def working_modes(mech: Mechanism, system: KinematicSystem, a: np.ndarray) -> np
     gives them one by one; ``None`` where the system is not square."""
     rows, solver = mech.system_rows, mech.system_solver
     if solver is not None and solver.square and rows.size == mech.nv:
-        return solver.det_signs(a[:, rows])
+        return solver.det_signs(rows_of(a, rows))
     if not system.rows.size:
         return None
     return np.sign(np.linalg.det(a[:, system.rows]))[:, None]
@@ -395,9 +395,11 @@ def _newton_step(mech: Mechanism, a: np.ndarray, f: np.ndarray) -> np.ndarray | 
     if not rows.size:
         return (np.linalg.pinv(a, rcond=1e-10) @ f[..., None])[..., 0]
     try:
+        a_r = rows_of(a, rows)
+        f_r = f if a_r is a else f[:, rows]
         if mech.system_solver is not None:
-            return mech.system_solver.solve(a[:, rows], f[:, rows])
-        at = np.swapaxes(a[:, rows], 1, 2)
-        return (at @ np.linalg.solve(a[:, rows] @ at, f[:, rows, None]))[..., 0]
+            return mech.system_solver.solve(a_r, f_r)
+        at = np.swapaxes(a_r, 1, 2)
+        return (at @ np.linalg.solve(a_r @ at, f_r[..., None]))[..., 0]
     except np.linalg.LinAlgError:
         return None
