@@ -95,3 +95,44 @@ def test_transposed_block_solve_and_the_balance_of_generalised_forces(name):
     np.testing.assert_allclose(
         act.balance(jc, je, h), (np.swapaxes(b, 1, 2) @ h[..., None])[..., 0], atol=1e-10
     )
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(1, 8), st.integers(0, 2**31 - 1), st.floats(0.05, 0.5), st.integers(1, 2))
+def test_random_square_patterns_solve_transposed_as_dense(r, seed, density, k):
+    """Stages of scattered (non-contiguous) rows and columns, coupled to the stages solved
+    before them only: the transposed block solve equals the dense one."""
+    rng = np.random.default_rng(seed)
+    pattern = rng.random((r, r)) < density
+    pattern[rng.permutation(r), rng.permutation(r)] = True  # structurally nonsingular
+    solver = BlockSolver(pattern)
+    assert solver.square
+    a = np.where(pattern, rng.normal(size=(4, r, r)), 0.0)
+    if np.min(np.linalg.svd(a, compute_uv=False)[:, -1]) < 1e-3:
+        return  # numerically near-singular draws say nothing about the decomposition
+    b = rng.normal(size=(4, r, k))
+    dense = np.linalg.solve(np.swapaxes(a, 1, 2), b)
+    np.testing.assert_allclose(solver.solve_transposed(a, b), dense, atol=1e-8)
+    np.testing.assert_allclose(solver.solve_transposed(a, b[..., 0]), dense[..., 0], atol=1e-8)
+    np.testing.assert_allclose(solver.solve(a, b), np.linalg.solve(a, b), atol=1e-8)
+
+
+@pytest.mark.parametrize("name", ["2rrr", "stewart8", "dual_ur5"])
+def test_balance_of_the_stacked_system_from_the_batched_kinematics(name):
+    """``Mechanism.batch_system`` is [J_c; J_e] as Pinocchio has them, and the balance on it
+    equals the balance on the two Jacobians (which copies them)."""
+    import pinocchio as pin
+
+    mech = pk.load(name)
+    rng = np.random.default_rng(3)
+    qs = np.array(
+        [pin.integrate(mech.model, mech.q0, 0.03 * rng.normal(size=mech.nv)) for _ in range(6)]
+    )
+    system = mech.batch_system(qs)
+    dense = np.array([np.vstack(mech.jacobians(q)) for q in qs])
+    np.testing.assert_allclose(system, dense, atol=1e-12)
+    jc, je = mech.batch_jacobians(qs)
+    np.testing.assert_array_equal(np.concatenate([jc, je], axis=1), system)
+    act = mech.actuation_solver(mech.actuator_dofs)
+    h = rng.normal(size=(6, mech.nv))
+    np.testing.assert_allclose(act.balance_system(system, h), act.balance(jc, je, h), rtol=1e-13)
