@@ -185,7 +185,7 @@ class BatchKinematics:
         for jnt in self._joints:
             self._support[jnt.jid] = self._support[jnt.parent] + [jnt.jid]
         self._frames: dict[int, tuple] = {}
-        self._consts: dict[int, np.ndarray] = {}
+        self._consts: dict[int, list[np.ndarray]] = {}
 
     # ------------------------------------------------------------------ kinematics
     def _constants(self, jnt: _Joint) -> list[np.ndarray]:
