@@ -217,22 +217,37 @@ def distribute(
     return d
 
 
+_NO_BOUND: dict = {}  # (n, fill) -> a read-only array of +-inf for an absent bound
+
+
 def _plain_bound(b, n: int, fill: float) -> np.ndarray | None:
-    """A bound the single path can take as it is: None -> +-inf, a float64 (n,) array ->
-    a copy; anything else -> None (the full validation handles it)."""
+    """A bound the single path can take as it is: None -> +-inf (a shared read-only array:
+    it is never stored in the result), a float64 (n,) array -> a copy; anything else -> None
+    (the full validation handles it)."""
     if b is None:
-        return np.full(n, fill)
+        out = _NO_BOUND.get((n, fill))
+        if out is None:
+            out = _NO_BOUND[(n, fill)] = np.full(n, fill)
+            out.flags.writeable = False
+        return out
     if type(b) is np.ndarray and b.dtype == np.float64 and b.shape == (n,):
         return b.copy()
     return None
 
 
 def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str):
-    """Lean path for one plain configuration: the method's ``single`` hook, or None."""
+    """Lean path for one plain configuration: the method's ``single`` hook, or None.
+
+    Reductions of these short vectors run on Python lists (numpy's per-call overhead costs
+    more than the work here); the magnitudes of j and w are scanned once, for the range test
+    and for the residual's scale.
+    """
     m, n = j.shape
     if w.shape[0] != m or not 0 < m <= n:
         return None
-    if max(map(abs, w.tolist())) > DATA_RANGE or max(map(abs, j.ravel().tolist())) > DATA_RANGE:
+    wl, jl = w.tolist(), j.ravel().tolist()
+    wmax, jmax = max(map(abs, wl)), max(map(abs, jl))
+    if wmax > DATA_RANGE or jmax > DATA_RANGE:
         return None  # the validation refuses it
     lo, hi = None, None
     if lower is not None or upper is not None:
@@ -241,12 +256,13 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
             return None
         inf = math.inf
         ll, hl = lo.tolist(), hi.tolist()  # plain comparisons: cheaper than numpy's here
-        if not all(a <= b and a < inf and b > -inf for a, b in zip(ll, hl)):
+        lmax, hmin = max(ll), min(hl)
+        if not (all(map(operator.le, ll, hl)) and lmax < inf and hmin > -inf):
             return None  # NaN, lower > upper, a bound of the wrong infinity: validation reports
-        has_lo, has_hi = any(a > -inf for a in ll), any(b < inf for b in hl)
+        has_lo, has_hi = lmax > -inf, hmin < inf
         if not (has_lo or has_hi):
             lo = hi = None
-    names = actuator_names(actuated, n)
+    names = None if actuated is None else actuator_names(actuated, n)
     s = None
     if weights is not None:
         s = np.asarray(weights)
@@ -263,21 +279,28 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     tau, lb, unique = out
     max_abs = max(map(abs, tau))
     objective = max(abs(x) / si for x, si in zip(tau, s.tolist())) if s is not None else max_abs
+    t = np.array(tau)
+    resid = scale = 0.0
     if m * n <= 16:  # Python floats beat numpy's per-call overhead at this size
-        resid = scale = 0.0
-        for row, wi in zip(j.tolist(), w.tolist()):
-            resid = max(resid, abs(sum(map(operator.mul, row, tau)) - wi))
-            scale = max(scale, sum(abs(a * b) for a, b in zip(row, tau)) + abs(wi))
+        mul = operator.mul
+        for i, wi in enumerate(wl):
+            p = list(map(mul, jl[i * n : i * n + n], tau))
+            x = abs(sum(p) - wi)
+            if not x <= resid:  # NaN propagates
+                resid = x
+            x = sum(map(abs, p)) + abs(wi)
+            if x > scale:
+                scale = x
     else:  # a bound of each row's |j_i| |tau| + |w_i|, as in _assemble
-        r = j @ np.array(tau)
+        r = j @ t
         r -= w
         resid = max(map(abs, r.tolist()))
-        scale = float(np.abs(j).max()) * n * max_abs + max(map(abs, w.tolist()))
+        scale = jmax * n * max_abs + wmax
     if not resid <= tol * scale:
         return None  # the full route judges it
     bounded = lo is not None
     return Distribution(
-        np.array(tau),
+        t,
         method,
         max_abs,
         objective,
