@@ -170,7 +170,10 @@ def distribute(
         InfeasibleError: with ``raise_infeasible``, when the bounds cannot be met.
     """
     record = method_record(method)
-    for name, value in (("margin", margin), ("weights", weights)):
+    checked = (
+        () if margin is None and weights is None else (("margin", margin), ("weights", weights))
+    )
+    for name, value in checked:
         if value is not None and name not in record.parameters:
             users = [k for k, r in METHODS.items() if name in r.parameters]
             raise InputError(
@@ -245,8 +248,11 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     m, n = j.shape
     if w.shape[0] != m or not 0 < m <= n:
         return None
-    wl, jl = w.tolist(), j.ravel().tolist()
-    wmax, jmax = max(map(abs, wl)), max(map(abs, jl))
+    wl = w.tolist()
+    small = m * n <= 16  # Python floats beat numpy's per-call overhead at this size
+    jl = j.ravel().tolist() if small else None
+    wmax = max(map(abs, wl))
+    jmax = max(map(abs, jl)) if small else float(np.abs(j).max())
     if wmax > DATA_RANGE or jmax > DATA_RANGE:
         return None  # the validation refuses it
     lo, hi = None, None
@@ -281,7 +287,7 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     objective = max(abs(x) / si for x, si in zip(tau, s.tolist())) if s is not None else max_abs
     t = np.array(tau)
     resid = scale = 0.0
-    if m * n <= 16:  # Python floats beat numpy's per-call overhead at this size
+    if small:
         mul = operator.mul
         for i, wi in enumerate(wl):
             p = list(map(mul, jl[i * n : i * n + n], tau))

@@ -274,7 +274,7 @@ def _single_lp(j, w, s, lo, hi, tol):
     """
     m, n = j.shape
     bounded = lo is not None
-    jm = max(map(abs, j.ravel().tolist()))
+    jm = max(map(abs, j.ravel().tolist())) if m * n <= 16 else float(np.abs(j).max())
     if not 1e-50 < jm < 1e50:
         return None  # the batched route scales the data first
     Af0, bu0, bl0, sense, f, ns, eq, ones, z0 = _LP.get((m, n, bounded)) or _lp_template(
@@ -296,19 +296,36 @@ def _single_lp(j, w, s, lo, hi, tol):
     bu[ns : ns + m] = rhs_eq
     bl[ns : ns + m] = rhs_eq
     xs = sig if s is None else s * sig
-    if bounded:
-        with np.errstate(over="ignore"):  # a bound beyond 1e308 / xs is none
-            np.minimum(hi / xs, BIG, out=bu[:n])
-            np.maximum(lo / xs, -BIG, out=bl[:n])
+    if bounded:  # min(hi / xs, BIG), max(lo / xs, -BIG) on Python floats (a bound beyond
+        # 1e308 / xs is none: its quotient overflows to inf quietly, no error state needed)
+        if s is None:
+            qu = [h / sig for h in hi.tolist()]
+            ql = [a / sig for a in lo.tolist()]
+        else:
+            xl = xs.tolist()
+            if not min(xl) > 0.0:
+                return None  # s * sig underflows: the batched route scales
+            qu = [h / x for h, x in zip(hi.tolist(), xl)]
+            ql = [a / x for a, x in zip(lo.tolist(), xl)]
+        bu[:n] = [q if q <= BIG else BIG for q in qu]
+        bl[:n] = [q if q >= -BIG else -BIG for q in ql]
     x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
     lam = info["lam"]
-    act = lam != 0
-    act[ns : ns + m] = True
-    idx = act.nonzero()[0]
-    if idx.size != n + 1:
+    al = lam.tolist()
+    r1 = ns + m
+    # checks: the multipliers are all binding (a single optimal point): the m equality rows
+    # and n + 1 - m pinned rows make the square working set of the polish
+    lp = [abs(x) for x in al[:ns] + al[r1:] if x]  # the pinned rows' multipliers
+    if not (len(lp) == n + 1 - m and min(lp) >= SUPPORT * sum(lp)):
         return None  # degenerate working set: the batched route polishes and ties-break
+    if all(al[ns:r1]):
+        idx = lam.nonzero()[0]
+    else:  # an equality row with a zero multiplier is in the working set all the same
+        act = lam != 0
+        act[ns:r1] = True
+        idx = act.nonzero()[0]
     # polish: the working set solved again as a square system (pinned rows: 0, or a bound)
     if bounded:
         side = np.where(lam > 0, bu, bl)
@@ -332,30 +349,31 @@ def _single_lp(j, w, s, lo, hi, tol):
         ratio *= min(sl_) / max(sl_)
     if not ratio >= SINGULAR_RTOL:
         return None
-    # checks: the multipliers are all binding (a single optimal point) and certify the
-    # optimum from the data; feasibility follows from the recomputed objective (a row
-    # |x_i| <= t broken would exceed the bound), the clip into the bounds and the caller's
-    # residual test (a bound broken would miss j tau = w after the clip)
-    al = lam.tolist()
-    lp = [abs(x) for x in al[:ns] + al[ns + m :] if x]  # the pinned rows' multipliers
-    if not (len(lp) == n + 1 - m and min(lp) >= SUPPORT * sum(lp)):
-        return None
-    tau = z[:n] * xs
-    y = lam[ns : ns + m] / -rho
-    lam_t = y @ j
-    num = float(w @ y)
-    if bounded:
-        tau = np.minimum(np.maximum(tau, lo), hi)
+    # the certificate from the data; feasibility follows from the recomputed objective (a
+    # row |x_i| <= t broken would exceed the bound), the clip into the bounds and the
+    # caller's residual test (a bound broken would miss j tau = w after the clip). Short
+    # vectors on Python floats: elementwise, the same numbers as numpy's
+    zl = z.tolist()
+    if s is None:
+        tl = [v * sig for v in zl[:n]]
+    else:
+        tl = [v * x for v, x in zip(zl, xs.tolist())]
+    ny = lam[ns:r1] / rho  # -y (negation is exact: -lam_t and -num below are exactly so)
+    nlam_t = ny @ j
+    num = -float(w @ ny)
+    if bounded:  # tau = min(max(tau, lo), hi) as numpy's maximum and minimum take it
+        tl = [v if not v < a else a for v, a in zip(tl, lo.tolist())]
+        tl = [v if not v > b else b for v, b in zip(tl, hi.tolist())]
         # mu = lam / s on the bounds; h(mu) = sum mu_i (upper_i or lower_i) is
         # sig * sum lam_i (bu_i or bl_i) in the LP's units (lam is 0 on an absent bound)
-        lam_t -= lam[:n] if s is None else lam[:n] / s
-        num -= sig * float(lam[:n] @ side[:n])
-    tl = tau.tolist()
+        lam_b = lam[:n]
+        nlam_t += lam_b if s is None else lam_b / s
+        num -= sig * float(lam_b @ side[:n])
     if s is None:
-        dd = float(np.abs(lam_t) @ ones)
+        dd = sum(map(abs, nlam_t.tolist()))  # |lam_t| @ ones: products by 1 are exact
         obj = max(map(abs, tl))
     else:
-        dd = float(np.abs(lam_t) @ s)
+        dd = float(np.abs(nlam_t) @ s)
         obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
     lb = num / dd if dd > 0.0 else 0.0
     if not (math.isfinite(lb) and obj - lb <= tol * obj):
