@@ -288,13 +288,15 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     t = np.array(tau)
     resid = scale = 0.0
     if small:
-        mul = operator.mul
-        for i, wi in enumerate(wl):
-            p = list(map(mul, jl[i * n : i * n + n], tau))
-            x = abs(sum(p) - wi)
+        p = list(map(operator.mul, jl, list(tau) * m))  # j_ik tau_k, row by row
+        k = 0
+        for wi in wl:
+            q = p[k : k + n]
+            k += n
+            x = abs(sum(q) - wi)
             if not x <= resid:  # NaN propagates
                 resid = x
-            x = sum(map(abs, p)) + abs(wi)
+            x = sum(map(abs, q)) + abs(wi)
             if x > scale:
                 scale = x
     else:  # a bound of each row's |j_i| |tau| + |w_i|, as in _assemble

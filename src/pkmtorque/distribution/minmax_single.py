@@ -298,15 +298,16 @@ def _single_lp(j, w, s, lo, hi, tol):
     xs = sig if s is None else s * sig
     if bounded:  # min(hi / xs, BIG), max(lo / xs, -BIG) on Python floats (a bound beyond
         # 1e308 / xs is none: its quotient overflows to inf quietly, no error state needed)
+        hl, ll = hi.tolist(), lo.tolist()
         if s is None:
-            qu = [h / sig for h in hi.tolist()]
-            ql = [a / sig for a in lo.tolist()]
+            qu = [h / sig for h in hl]
+            ql = [a / sig for a in ll]
         else:
             xl = xs.tolist()
             if not min(xl) > 0.0:
                 return None  # s * sig underflows: the batched route scales
-            qu = [h / x for h, x in zip(hi.tolist(), xl)]
-            ql = [a / x for a, x in zip(lo.tolist(), xl)]
+            qu = [h / x for h, x in zip(hl, xl)]
+            ql = [a / x for a, x in zip(ll, xl)]
         bu[:n] = [q if q <= BIG else BIG for q in qu]
         bl[:n] = [q if q >= -BIG else -BIG for q in ql]
     x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
@@ -357,13 +358,13 @@ def _single_lp(j, w, s, lo, hi, tol):
     if s is None:
         tl = [v * sig for v in zl[:n]]
     else:
-        tl = [v * x for v, x in zip(zl, xs.tolist())]
+        tl = [v * x for v, x in zip(zl, xl if bounded else xs.tolist())]
     ny = lam[ns:r1] / rho  # -y (negation is exact: -lam_t and -num below are exactly so)
     nlam_t = ny @ j
     num = -float(w @ ny)
     if bounded:  # tau = min(max(tau, lo), hi) as numpy's maximum and minimum take it
-        tl = [v if not v < a else a for v, a in zip(tl, lo.tolist())]
-        tl = [v if not v > b else b for v, b in zip(tl, hi.tolist())]
+        tl = [v if not v < a else a for v, a in zip(tl, ll)]
+        tl = [v if not v > b else b for v, b in zip(tl, hl)]
         # mu = lam / s on the bounds; h(mu) = sum mu_i (upper_i or lower_i) is
         # sig * sum lam_i (bu_i or bl_i) in the LP's units (lam is 0 on an absent bound)
         lam_b = lam[:n]
