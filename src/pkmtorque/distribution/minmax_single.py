@@ -255,9 +255,7 @@ def _lp_template(m: int, n: int, bounded: bool):
     sense[ns:r1] = 5
     f = np.zeros(nv)
     f[n] = 1.0
-    eq = np.zeros(nc, bool)
-    eq[ns:r1] = True
-    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq, np.ones(n), np.zeros(nv))
+    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, np.ones(n))
     return out
 
 
@@ -277,9 +275,7 @@ def _single_lp(j, w, s, lo, hi, tol):
     jm = max(map(abs, j.ravel().tolist())) if m * n <= 16 else float(np.abs(j).max())
     if not 1e-50 < jm < 1e50:
         return None  # the batched route scales the data first
-    Af0, bu0, bl0, sense, f, ns, eq, ones, z0 = _LP.get((m, n, bounded)) or _lp_template(
-        m, n, bounded
-    )
+    Af0, bu0, bl0, sense, f, ns, ones = _LP.get((m, n, bounded)) or _lp_template(m, n, bounded)
     js = j if s is None else j * s
     rho = np.sqrt((js * js) @ ones)
     Af = Af0.copy()
@@ -332,8 +328,8 @@ def _single_lp(j, w, s, lo, hi, tol):
         side = np.where(lam > 0, bu, bl)
         rhs = side[idx]
     else:
-        rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
-        rhs[:m] = rhs_eq
+        rhs = bu[: n + 1]  # the m equality rows come first, the pinned rows (0) after: bu's
+        # head (gesv copies it)
     lu, _, z, info = _gesv(Af[idx], rhs)
     if info:
         return None
