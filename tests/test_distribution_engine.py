@@ -271,6 +271,46 @@ def test_single_lp_path_keeps_the_exact_rank_verdict(shape, bounded):
     assert exc.value.kind == "actuation"
 
 
+def test_single_calls_in_threads_give_the_sequential_answers():
+    """The lean single route refills per-thread LP arrays: threads switching every few
+    microseconds mid-call get exactly the answers of one thread."""
+    import sys
+    import threading
+
+    rng = np.random.default_rng(4)
+    cases = []
+    for k in range(120):
+        m, n = ((6, 8), (3, 5), (6, 9))[k % 3]
+        j, w = rng.normal(size=(m, n)), rng.normal(size=m)
+        t = distribute(j, w).objective
+        kw = {"lower": np.full(n, -1.3 * t), "upper": np.full(n, 0.9 * t)} if k % 2 else {}
+        cases.append((j, w, kw))
+    ref = [distribute(j, w, **kw) for j, w, kw in cases]
+    got = [[None] * len(cases) for _ in range(4)]
+
+    def run(slot):
+        order = np.random.default_rng(slot).permutation(len(cases))
+        for i in order:
+            j, w, kw = cases[i]
+            got[slot][i] = distribute(j, w, **kw)
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert sum(d.feasible for d in ref) > len(ref) // 2  # the bounded half binds, mostly feasible
+    for out in got:
+        for a, b in zip(ref, out):
+            assert np.array_equal(a.tau, b.tau) and a.feasible == b.feasible
+            assert a.lower_bound == b.lower_bound or (a.lower_bound != a.lower_bound)
+
+
 @pytest.mark.parametrize("shape", [(3, 5), (2, 4), (3, 6), (6, 8), (6, 12), (4, 7)])
 def test_near_singular_j_is_solved_in_null_space_coordinates(shape, monkeypatch):
     """cond(j) = 1e10: DAQP cannot settle the LP with nearly dependent equality rows; the

@@ -16,6 +16,7 @@ be more than a point: the tie-break lives there).
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -232,11 +233,15 @@ def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: 
     return _single(j, w, s, tol)
 
 
-_LP: dict = {}  # (m, n, bounded) -> the constant parts of the LP
+_WORK = threading.local()  # per thread: .lp, (m, n, bounded) -> that shape's LP arrays
 
 
-def _lp_template(m: int, n: int, bounded: bool):
-    """The LP of :func:`._engine._minmax_chunk` for one shape, without its data."""
+def _lp_work(key: tuple[int, int, bool]):
+    """This thread's arrays of the LP of :func:`._engine._minmax_chunk` for one shape: the
+    constant parts built here once, the data parts (the equality rows of the matrix and of
+    the bounds, the simple bounds) overwritten whole by every call before DAQP and gesv read
+    them (neither writes its inputs). Per thread, so concurrent calls never share them."""
+    m, n, bounded = key
     nv = n + 1
     ns = n if bounded else 0
     r1, r2 = ns + m, ns + m + n
@@ -255,7 +260,10 @@ def _lp_template(m: int, n: int, bounded: bool):
     sense[ns:r1] = 5
     f = np.zeros(nv)
     f[n] = 1.0
-    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, np.ones(n))
+    out = (Af, Af[ns:], Af[ns : ns + m, :n], bu, bl, sense, f, ns, np.ones(n))
+    if not hasattr(_WORK, "lp"):
+        _WORK.lp = {}
+    _WORK.lp[key] = out
     return out
 
 
@@ -275,11 +283,13 @@ def _single_lp(j, w, s, lo, hi, tol):
     jm = max(map(abs, j.ravel().tolist())) if m * n <= 16 else float(np.abs(j).max())
     if not 1e-50 < jm < 1e50:
         return None  # the batched route scales the data first
-    Af0, bu0, bl0, sense, f, ns, ones = _LP.get((m, n, bounded)) or _lp_template(m, n, bounded)
+    key = (m, n, bounded)
+    try:
+        Af, A, Aeq, bu, bl, sense, f, ns, ones = _WORK.lp[key]
+    except (AttributeError, KeyError):  # this thread's first call at this shape
+        Af, A, Aeq, bu, bl, sense, f, ns, ones = _lp_work(key)
     js = j if s is None else j * s
     rho = np.sqrt((js * js) @ ones)
-    Af = Af0.copy()
-    Aeq = Af[ns : ns + m, :n]
     np.divide(js, rho[:, None], out=Aeq)
     weq = w / rho
     # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
@@ -287,7 +297,6 @@ def _single_lp(j, w, s, lo, hi, tol):
     sig = max(map(abs, weq.tolist()))
     if not 0.0 < sig < math.inf:
         return None  # w = 0 or non-finite: the batched route
-    bu, bl = bu0.copy(), bl0.copy()
     rhs_eq = weq / sig
     bu[ns : ns + m] = rhs_eq
     bl[ns : ns + m] = rhs_eq
@@ -306,7 +315,7 @@ def _single_lp(j, w, s, lo, hi, tol):
             ql = [a / x for a, x in zip(ll, xl)]
         bu[:n] = [q if q <= BIG else BIG for q in qu]
         bl[:n] = [q if q >= -BIG else -BIG for q in ql]
-    x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
+    x, _, flag, info = _solve(None, f, A, bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
     lam = info["lam"]
@@ -329,7 +338,7 @@ def _single_lp(j, w, s, lo, hi, tol):
         rhs = side[idx]
     else:
         rhs = bu[: n + 1]  # the m equality rows come first, the pinned rows (0) after: bu's
-        # head (gesv copies it)
+        # head (gesv copies it, as it copies Af[idx])
     lu, _, z, info = _gesv(Af[idx], rhs)
     if info:
         return None
