@@ -260,7 +260,8 @@ def _lp_work(key: tuple[int, int, bool]):
     sense[ns:r1] = 5
     f = np.zeros(nv)
     f[n] = 1.0
-    out = (Af, Af[ns:], Af[ns : ns + m, :n], bu, bl, sense, f, ns, np.ones(n))
+    screen = math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)  # of the rank screen
+    out = (Af, Af[ns:], Af[ns : ns + m, :n], bu, bl, sense, f, ns, np.ones(n), screen)
     if not hasattr(_WORK, "lp"):
         _WORK.lp = {}
     _WORK.lp[key] = out
@@ -285,9 +286,9 @@ def _single_lp(j, w, s, lo, hi, tol):
         return None  # the batched route scales the data first
     key = (m, n, bounded)
     try:
-        Af, A, Aeq, bu, bl, sense, f, ns, ones = _WORK.lp[key]
+        Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _WORK.lp[key]
     except (AttributeError, KeyError):  # this thread's first call at this shape
-        Af, A, Aeq, bu, bl, sense, f, ns, ones = _lp_work(key)
+        Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _lp_work(key)
     js = j if s is None else j * s
     rho = np.sqrt((js * js) @ ones)
     np.divide(js, rho[:, None], out=Aeq)
@@ -349,7 +350,7 @@ def _single_lp(j, w, s, lo, hi, tol):
     # threshold the verdict is the exact one; below, the exact tests decide
     rl = rho.tolist()
     ratio = abs(math.prod(lu.diagonal().tolist())) * min(rl) / max(rl)
-    ratio /= math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)
+    ratio /= screen  # sqrt(m) (m + 2 (r + 1))^(n / 2)
     if s is not None:
         sl_ = s.tolist()
         ratio *= min(sl_) / max(sl_)
