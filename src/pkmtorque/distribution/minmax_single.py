@@ -271,9 +271,11 @@ def _lp_work(key: tuple[int, int, bool]):
 def _single_lp(j, w, s, lo, hi, tol):
     """One configuration, any r >= 1, bounds or not: the engine's min-max LP, lean.
 
-    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible
-    (reductions of these short vectors are done on Python lists: numpy's reductions cost more
-    than the work here).
+    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible:
+    reductions and elementwise steps on these short vectors run on Python lists (numpy's
+    per-call overhead costs more than the work here; IEEE arithmetic gives the same numbers),
+    products and dot products stay numpy's (their rounding: fused or not), and the LP's arrays
+    are this thread's, refilled (:func:`_lp_work`).
 
     Returns:
         (tau list, lower_bound, True) for a certified optimum that is the only optimal point,
@@ -377,7 +379,8 @@ def _single_lp(j, w, s, lo, hi, tol):
         nlam_t += lam_b if s is None else lam_b / s
         num -= sig * float(lam_b @ side[:n])
     if s is None:
-        dd = sum(map(abs, nlam_t.tolist()))  # |lam_t| @ ones: products by 1 are exact
+        dd = sum(map(abs, nlam_t.tolist()))  # |lam_t| @ ones (products by 1 are exact; the
+        # sum in order, as BLAS's short dot here: the same number, checked bit for bit)
         obj = max(map(abs, tl))
     else:
         dd = float(np.abs(nlam_t) @ s)
