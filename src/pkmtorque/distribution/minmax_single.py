@@ -16,6 +16,7 @@ be more than a point: the tie-break lives there).
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -232,11 +233,15 @@ def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: 
     return _single(j, w, s, tol)
 
 
-_LP: dict = {}  # (m, n, bounded) -> the constant parts of the LP
+_WORK = threading.local()  # per thread: .lp, (m, n, bounded) -> that shape's LP arrays
 
 
-def _lp_template(m: int, n: int, bounded: bool):
-    """The LP of :func:`._engine._minmax_chunk` for one shape, without its data."""
+def _lp_work(key: tuple[int, int, bool]):
+    """This thread's arrays of the LP of :func:`._engine._minmax_chunk` for one shape: the
+    constant parts built here once, the data parts (the equality rows of the matrix and of
+    the bounds, the simple bounds) overwritten whole by every call before DAQP and gesv read
+    them (neither writes its inputs). Per thread, so concurrent calls never share them."""
+    m, n, bounded = key
     nv = n + 1
     ns = n if bounded else 0
     r1, r2 = ns + m, ns + m + n
@@ -255,18 +260,22 @@ def _lp_template(m: int, n: int, bounded: bool):
     sense[ns:r1] = 5
     f = np.zeros(nv)
     f[n] = 1.0
-    eq = np.zeros(nc, bool)
-    eq[ns:r1] = True
-    out = _LP[(m, n, bounded)] = (Af, bu, bl, sense, f, ns, eq, np.ones(n), np.zeros(nv))
+    screen = math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)  # of the rank screen
+    out = (Af, Af[ns:], Af[ns : ns + m, :n], bu, bl, sense, f, ns, np.ones(n), screen)
+    if not hasattr(_WORK, "lp"):
+        _WORK.lp = {}
+    _WORK.lp[key] = out
     return out
 
 
 def _single_lp(j, w, s, lo, hi, tol):
     """One configuration, any r >= 1, bounds or not: the engine's min-max LP, lean.
 
-    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible
-    (reductions of these short vectors are done on Python lists: numpy's reductions cost more
-    than the work here).
+    The steps of :func:`._engine._minmax_chunk` with as few array operations as possible:
+    reductions and elementwise steps on these short vectors run on Python lists (numpy's
+    per-call overhead costs more than the work here; IEEE arithmetic gives the same numbers),
+    products and dot products stay numpy's (their rounding: fused or not), and the LP's arrays
+    are this thread's, refilled (:func:`_lp_work`).
 
     Returns:
         (tau list, lower_bound, True) for a certified optimum that is the only optimal point,
@@ -274,16 +283,16 @@ def _single_lp(j, w, s, lo, hi, tol):
     """
     m, n = j.shape
     bounded = lo is not None
-    jm = max(map(abs, j.ravel().tolist()))
+    jm = max(map(abs, j.ravel().tolist())) if m * n <= 16 else float(np.abs(j).max())
     if not 1e-50 < jm < 1e50:
         return None  # the batched route scales the data first
-    Af0, bu0, bl0, sense, f, ns, eq, ones, z0 = _LP.get((m, n, bounded)) or _lp_template(
-        m, n, bounded
-    )
+    key = (m, n, bounded)
+    try:
+        Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _WORK.lp[key]
+    except (AttributeError, KeyError):  # this thread's first call at this shape
+        Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _lp_work(key)
     js = j if s is None else j * s
     rho = np.sqrt((js * js) @ ones)
-    Af = Af0.copy()
-    Aeq = Af[ns : ns + m, :n]
     np.divide(js, rho[:, None], out=Aeq)
     weq = w / rho
     # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
@@ -291,31 +300,48 @@ def _single_lp(j, w, s, lo, hi, tol):
     sig = max(map(abs, weq.tolist()))
     if not 0.0 < sig < math.inf:
         return None  # w = 0 or non-finite: the batched route
-    bu, bl = bu0.copy(), bl0.copy()
     rhs_eq = weq / sig
     bu[ns : ns + m] = rhs_eq
     bl[ns : ns + m] = rhs_eq
     xs = sig if s is None else s * sig
-    if bounded:
-        with np.errstate(over="ignore"):  # a bound beyond 1e308 / xs is none
-            np.minimum(hi / xs, BIG, out=bu[:n])
-            np.maximum(lo / xs, -BIG, out=bl[:n])
-    x, _, flag, info = _solve(None, f, Af[ns:], bu, bl, sense, **DAQP_SETTINGS)
+    if bounded:  # min(hi / xs, BIG), max(lo / xs, -BIG) on Python floats (a bound beyond
+        # 1e308 / xs is none: its quotient overflows to inf quietly, no error state needed)
+        hl, ll = hi.tolist(), lo.tolist()
+        if s is None:
+            qu = [h / sig for h in hl]
+            ql = [a / sig for a in ll]
+        else:
+            xl = xs.tolist()
+            if not min(xl) > 0.0:
+                return None  # s * sig underflows: the batched route scales
+            qu = [h / x for h, x in zip(hl, xl)]
+            ql = [a / x for a, x in zip(ll, xl)]
+        bu[:n] = [q if q <= BIG else BIG for q in qu]
+        bl[:n] = [q if q >= -BIG else -BIG for q in ql]
+    x, _, flag, info = _solve(None, f, A, bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
     lam = info["lam"]
-    act = lam != 0
-    act[ns : ns + m] = True
-    idx = act.nonzero()[0]
-    if idx.size != n + 1:
+    al = lam.tolist()
+    r1 = ns + m
+    # checks: the multipliers are all binding (a single optimal point): the m equality rows
+    # and n + 1 - m pinned rows make the square working set of the polish
+    lp = [abs(x) for x in al[:ns] + al[r1:] if x]  # the pinned rows' multipliers
+    if not (len(lp) == n + 1 - m and min(lp) >= SUPPORT * sum(lp)):
         return None  # degenerate working set: the batched route polishes and ties-break
+    if all(al[ns:r1]):
+        idx = lam.nonzero()[0]
+    else:  # an equality row with a zero multiplier is in the working set all the same
+        act = lam != 0
+        act[ns:r1] = True
+        idx = act.nonzero()[0]
     # polish: the working set solved again as a square system (pinned rows: 0, or a bound)
     if bounded:
         side = np.where(lam > 0, bu, bl)
         rhs = side[idx]
     else:
-        rhs = z0.copy()  # the m equality rows come first, the pinned rows (right-hand side 0) after
-        rhs[:m] = rhs_eq
+        rhs = bu[: n + 1]  # the m equality rows come first, the pinned rows (0) after: bu's
+        # head (gesv copies it, as it copies Af[idx])
     lu, _, z, info = _gesv(Af[idx], rhs)
     if info:
         return None
@@ -326,36 +352,38 @@ def _single_lp(j, w, s, lo, hi, tol):
     # threshold the verdict is the exact one; below, the exact tests decide
     rl = rho.tolist()
     ratio = abs(math.prod(lu.diagonal().tolist())) * min(rl) / max(rl)
-    ratio /= math.sqrt(m) * (m + 2.0 * (n + 1 - m)) ** (n / 2)
+    ratio /= screen  # sqrt(m) (m + 2 (r + 1))^(n / 2)
     if s is not None:
         sl_ = s.tolist()
         ratio *= min(sl_) / max(sl_)
     if not ratio >= SINGULAR_RTOL:
         return None
-    # checks: the multipliers are all binding (a single optimal point) and certify the
-    # optimum from the data; feasibility follows from the recomputed objective (a row
-    # |x_i| <= t broken would exceed the bound), the clip into the bounds and the caller's
-    # residual test (a bound broken would miss j tau = w after the clip)
-    al = lam.tolist()
-    lp = [abs(x) for x in al[:ns] + al[ns + m :] if x]  # the pinned rows' multipliers
-    if not (len(lp) == n + 1 - m and min(lp) >= SUPPORT * sum(lp)):
-        return None
-    tau = z[:n] * xs
-    y = lam[ns : ns + m] / -rho
-    lam_t = y @ j
-    num = float(w @ y)
-    if bounded:
-        tau = np.minimum(np.maximum(tau, lo), hi)
+    # the certificate from the data; feasibility follows from the recomputed objective (a
+    # row |x_i| <= t broken would exceed the bound), the clip into the bounds and the
+    # caller's residual test (a bound broken would miss j tau = w after the clip). Short
+    # vectors on Python floats: elementwise, the same numbers as numpy's
+    zl = z.tolist()
+    if s is None:
+        tl = [v * sig for v in zl[:n]]
+    else:
+        tl = [v * x for v, x in zip(zl, xl if bounded else xs.tolist())]
+    ny = lam[ns:r1] / rho  # -y (negation is exact: -lam_t and -num below are exactly so)
+    nlam_t = ny @ j
+    num = -float(w @ ny)
+    if bounded:  # tau = min(max(tau, lo), hi) as numpy's maximum and minimum take it
+        tl = [v if not v < a else a for v, a in zip(tl, ll)]
+        tl = [v if not v > b else b for v, b in zip(tl, hl)]
         # mu = lam / s on the bounds; h(mu) = sum mu_i (upper_i or lower_i) is
         # sig * sum lam_i (bu_i or bl_i) in the LP's units (lam is 0 on an absent bound)
-        lam_t -= lam[:n] if s is None else lam[:n] / s
-        num -= sig * float(lam[:n] @ side[:n])
-    tl = tau.tolist()
+        lam_b = lam[:n]
+        nlam_t += lam_b if s is None else lam_b / s
+        num -= sig * float(lam_b @ side[:n])
     if s is None:
-        dd = float(np.abs(lam_t) @ ones)
+        dd = sum(map(abs, nlam_t.tolist()))  # |lam_t| @ ones (products by 1 are exact; the
+        # sum in order; OpenBLAS's short dot gave the same number bit for bit in 120k trials)
         obj = max(map(abs, tl))
     else:
-        dd = float(np.abs(lam_t) @ s)
+        dd = float(np.abs(nlam_t) @ s)
         obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
     lb = num / dd if dd > 0.0 else 0.0
     if not (math.isfinite(lb) and obj - lb <= tol * obj):
