@@ -244,8 +244,7 @@ class BatchKinematics:
 
     def _frame_plan(self, fid: int) -> tuple:
         """(parent joint, local placement (rotation, translation (3, 1)), columns, runs): the
-        support in runs of
-        revolute joints (evaluated together) and single other joints."""
+        support in runs of revolute joints (evaluated together) and single other joints."""
         if fid not in self._frames:
             f = self.model.frames[fid]
             jid = f.parentJoint
