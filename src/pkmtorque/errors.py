@@ -26,6 +26,7 @@ __all__ = [
     "InfeasibleError",
     "PkmWarning",
     "format_choices",
+    "check_known_keys",
     "as_float_array",
 ]
 
@@ -110,6 +111,27 @@ class PkmError(Exception):
         # pickled whole (workers of a distributed sweep send errors back): the subclasses'
         # constructors take other arguments than ``args``
         return _rebuild, (type(self), dict(self.__dict__), self.args)
+
+
+def check_known_keys(error, key: str, item: Iterable[Any], valid: Iterable[str]) -> None:
+    """Refuse a sub-key of the mapping ``item`` (at ``key``) that is not in ``valid``.
+
+    Args:
+        error: ``error(key, detail, **fields) -> PkmError``, the caller's error factory (a
+            file's line-locating one, e.g. ``MechanismSpec.error``).
+        key: where the mapping sits (``loops[0]``); the error names ``key.sub``.
+        item: the mapping (its keys are checked).
+        valid: the keys it may have.
+    """
+    valid = tuple(valid)
+    for sub in item:
+        if sub not in valid:
+            raise error(
+                f"{key}.{sub}",
+                f"unknown key '{sub}' ({format_choices(str(sub), valid)})",
+                value=sub,
+                valid=valid,
+            )
 
 
 def _rebuild(cls: type, state: dict, args: tuple) -> PkmError:

@@ -29,7 +29,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import format_choices
+from ..errors import check_known_keys, format_choices
 from .packages import candidates, path_kind, resolve_package
 from .schema import MechanismSpec, UrdfPart
 from .sections import as_name, as_vec3
@@ -64,14 +64,7 @@ def parse_parts(spec: MechanismSpec, raw: list, base: Path) -> tuple[UrdfPart, .
             item = {"file": item}
         if not isinstance(item, dict):
             raise spec.error(key, "expected a mapping {file, prefix, parent, xyz, rpy}")
-        for sub in item:
-            if sub not in PART_KEYS:
-                raise spec.error(
-                    f"{key}.{sub}",
-                    f"unknown key '{sub}' ({format_choices(str(sub), PART_KEYS)})",
-                    value=sub,
-                    valid=PART_KEYS,
-                )
+        check_known_keys(spec.error, key, item, PART_KEYS)
         if "file" not in item:
             raise spec.error(key, "missing 'file': the part's URDF (a path or package:// URL)")
         source = as_name(spec, f"{key}.file", item["file"])

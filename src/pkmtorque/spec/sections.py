@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..errors import InputError, format_choices
+from ..errors import InputError, check_known_keys, format_choices
 from .schema import (
     LOOP_TYPES,
     EndEffectorSpec,
@@ -87,17 +87,6 @@ def as_name(spec: MechanismSpec, key: str, value: Any) -> str:
         raise spec.error(key, exc.detail, value=value) from None
 
 
-def _known_keys(spec: MechanismSpec, key: str, item: dict, valid: tuple[str, ...]) -> None:
-    for sub in item:
-        if sub not in valid:
-            raise spec.error(
-                f"{key}.{sub}",
-                f"unknown key '{sub}' (valid: {', '.join(valid)})",
-                value=sub,
-                valid=valid,
-            )
-
-
 # ---------------------------------------------------------------- frames
 def parse_frames(spec: MechanismSpec, raw: Any) -> list[FrameDecl]:
     """``frames:``, a list of ``{name, parent, xyz, rpy}`` with unique names."""
@@ -113,7 +102,7 @@ def parse_frames(spec: MechanismSpec, raw: Any) -> list[FrameDecl]:
 def _frame(spec: MechanismSpec, key: str, item: Any, taken: set[str]) -> FrameDecl:
     if not isinstance(item, dict):
         raise spec.error(key, "expected a mapping {name, parent, xyz, rpy}")
-    _known_keys(spec, key, item, FRAME_KEYS)
+    check_known_keys(spec.error, key, item, FRAME_KEYS)
     for sub in ("name", "parent"):
         if sub not in item:
             raise spec.error(key, f"missing '{sub}'")
@@ -145,7 +134,7 @@ def _loop(spec: MechanismSpec, k: int, item: Any, taken: set[str]) -> LoopSpec:
     key = f"loops[{k}]"
     if not isinstance(item, dict):
         raise spec.error(key, "expected a mapping {name, type, frames}")
-    _known_keys(spec, key, item, LOOP_KEYS)
+    check_known_keys(spec.error, key, item, LOOP_KEYS)
     name = as_name(spec, f"{key}.name", item.get("name", f"loop{k + 1}"))
     if name in taken:
         raise spec.error(f"{key}.name", f"loop '{name}' is declared twice", value=name)
@@ -206,7 +195,7 @@ def parse_end_effector(spec: MechanismSpec, raw: Any) -> tuple[EndEffectorSpec, 
 
 
 def _end_effector(spec: MechanismSpec, key: str, raw: dict) -> EndEffectorSpec:
-    _known_keys(spec, key, raw, END_EFFECTOR_KEYS)
+    check_known_keys(spec.error, key, raw, END_EFFECTOR_KEYS)
     if "frame" not in raw or "task" not in raw:
         raise spec.error(key, "needs both 'frame' and 'task'")
     try:

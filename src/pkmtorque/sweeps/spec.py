@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, MechanismFileError, PkmError, format_choices
+from ..errors import InputError, MechanismFileError, PkmError, check_known_keys, format_choices
 from ..spec.xacro import arg_text
 from ..spec.yaml_io import line_map, read_yaml
 
@@ -264,17 +264,6 @@ def _mapping(at: Locator, key: str, value: Any, example: str) -> dict:
     return value
 
 
-def _known(at: Locator, key: str, value: dict, valid: tuple[str, ...]) -> None:
-    for sub in value:
-        if sub not in valid:
-            raise at.error(
-                f"{key}.{sub}",
-                f"unknown key '{sub}' ({format_choices(str(sub), valid)})",
-                value=sub,
-                valid=valid,
-            )
-
-
 # ---------------------------------------------------------------- sections
 def _mechanism(at: Locator, value: Any, base: Path) -> str:
     if value is None:
@@ -375,7 +364,7 @@ def _study(at: Locator, data: dict, base: Path) -> dict[str, Any]:
             raise at.error("grid", "no coordinate to sweep, e.g. {x: [0.0, 0.15, 16]}")
         return {"grid": grid, "grid_hold": hold}
     raw = _mapping(at, "path", data["path"], "{circle: [0.075, 0.25, 0.02], samples: 120}")
-    _known(at, "path", raw, PATH_KEYS)
+    check_known_keys(at.error, "path", raw, PATH_KEYS)
     kinds = [k for k in ("circle", "waypoints", "csv") if k in raw]
     if len(kinds) != 1:
         raise at.error(
@@ -453,7 +442,7 @@ def _layouts(at: Locator, value: Any) -> dict[str, Any] | None:
     if value is None:
         return None
     raw = _mapping(at, "layouts", value, "{candidates: [A, E, C, B, F], count: 4}")
-    _known(at, "layouts", raw, LAYOUT_KEYS)
+    check_known_keys(at.error, "layouts", raw, LAYOUT_KEYS)
     for sub in LAYOUT_KEYS:
         if sub not in raw:
             raise at.error("layouts", f"missing '{sub}' (layouts: {{candidates: [...], count: K}})")
