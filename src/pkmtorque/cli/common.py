@@ -30,6 +30,7 @@ __all__ = [
     "mechanism_inputs",
     "methods_help",
     "add_gravity_arg",
+    "add_margin_arg",
     "parse_gravity",
     "sizing_table",
     "OPTIONS",
@@ -423,6 +424,18 @@ def methods_help() -> str:
     if square:
         text += f"; {listed(square)} need a regular square sub-matrix of j"
     return text
+
+
+def add_margin_arg(p: argparse.ArgumentParser, peak: str = "the min-max peak") -> None:
+    """``--margin M``: the ``smooth`` method's allowed relative excess over ``peak``."""
+    p.add_argument(
+        "--margin",
+        type=float,
+        default=None,
+        metavar="M",
+        help=f"for the smooth method: its allowed relative excess over {peak} (default "
+        "0.02, i.e. 2 %%)",
+    )
 
 
 def add_gravity_arg(p: argparse.ArgumentParser) -> None:

@@ -11,6 +11,7 @@ import numpy as np
 from ..errors import InfeasibleError, InputError, NameNotFound, SingularityError
 from .common import (
     add_gravity_arg,
+    add_margin_arg,
     add_mechanism_args,
     count,
     emit_json,
@@ -114,14 +115,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="actuator ratings [N·m or N]: one per actuator, or NAME=W items (the others 1); "
         "minmax then minimises max |tau_i| / W_i, weighted sum (tau_i / W_i)^2",
     )
-    p.add_argument(
-        "--margin",
-        type=float,
-        default=None,
-        metavar="M",
-        help="for --method smooth: its allowed relative excess over the min-max peak "
-        "(default 0.02, i.e. 2 %%)",
-    )
+    add_margin_arg(p)
     add_gravity_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_distribute)

@@ -24,6 +24,7 @@ from ..errors import InfeasibleError, InputError, MissingDependency
 from ..fileio import OutputFiles
 from .common import (
     MAX_SAMPLES,
+    add_margin_arg,
     add_mechanism_args,
     check_memory,
     count,
@@ -182,14 +183,7 @@ def path_args(p: argparse.ArgumentParser) -> None:
         metavar="M1,M2,...",
         help=f"distribution methods (default nonredundant,minnorm,minmax; {methods_help()})",
     )
-    p.add_argument(
-        "--margin",
-        type=float,
-        default=None,
-        metavar="M",
-        help="for the smooth method: its allowed relative excess over the path's min-max "
-        "peak (default 0.02, i.e. 2 %%)",
-    )
+    add_margin_arg(p, "the path's min-max peak")
 
 
 # ---------------------------------------------------------------------------------- helpers
