@@ -20,6 +20,7 @@ __all__ = [
     "unit_rows",
     "t_scale",
     "bound_scale",
+    "forced_effort",
     "ratio",
     "dual_bound_rows",
     "chunks",
@@ -95,14 +96,19 @@ def t_scale(A: np.ndarray, b: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     return np.where((t > 0) & np.isfinite(t), t, fallback)
 
 
+def forced_effort(lo: np.ndarray, hi: np.ndarray, c) -> np.ndarray:
+    """``max_i`` of the effort the bounds force on tau_i (``lower_i > 0`` or ``upper_i < 0``)
+    over c_i: a lower bound of the weighted peak of every feasible tau, 0 where none (K,)."""
+    f = np.maximum(np.where(lo > 0, lo, 0.0), np.where(hi < 0, -hi, 0.0))
+    return (f / c).max(axis=1)
+
+
 def bound_scale(lo: np.ndarray, hi: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Where w = 0, a scale of the optimum from the bounds (K,): the largest effort / c they
-    force (``lower > 0`` or ``upper < 0``, a lower bound of the optimum), else the largest
-    finite |bound| / c, else 1."""
-    forced = np.maximum(np.where(lo > 0, lo, 0.0), np.where(hi < 0, -hi, 0.0)) / c
+    force (:func:`forced_effort`), else the largest finite |bound| / c, else 1."""
     b = np.maximum(np.where(np.isfinite(lo), np.abs(lo), 0), np.where(np.isfinite(hi), hi, 0))
     b = np.maximum(b, np.where(np.isfinite(hi), -hi, 0)) / c
-    f, m = forced.max(axis=1), b.max(axis=1)
+    f, m = forced_effort(lo, hi, c), b.max(axis=1)
     return np.where(f > 0, f, np.where(m > 0, m, 1.0))
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._batch import FEAS, SUPPORT, Solved, dual_bound_rows, primal_ok
+from ._batch import FEAS, SUPPORT, Solved, dual_bound_rows, forced_effort, primal_ok
 from ._solvers import BIG, OPTIMAL, daqp_loop, linprog_solve
 
 __all__ = ["minmax_reduced", "least_violation_reduced"]
@@ -36,13 +36,6 @@ def _split(j, w):
     m = j.shape[1]
     a = np.einsum("kji,kj->ki", vt[:, :m], np.einsum("kji,kj->ki", u, w) / sv)
     return a, np.swapaxes(vt[:, m:], 1, 2), (u, sv, vt[:, :m])
-
-
-def _pushed(lo, hi, s) -> np.ndarray:
-    """``max_i`` of the effort the bounds force on tau_i (``lower_i > 0`` or ``upper_i < 0``)
-    over s_i: a lower bound of the weighted peak of every feasible tau, 0 where none (K,)."""
-    f = np.maximum(np.where(lo > 0, lo, 0.0), np.where(hi < 0, -hi, 0.0))
-    return (f / s).max(axis=1)
 
 
 def _rows(a, N, s, lo, hi, sig):
@@ -129,7 +122,7 @@ def minmax_reduced(j, w, s, lo, hi, tol) -> Solved:
     out = Solved.empty(K, n)
     a, N, svd = _split(j, w)
     sig = np.abs(a / s).max(axis=1)  # t* <= this (c = 0), and >= it / sqrt(n)
-    sig = np.where(sig > 0, sig, _pushed(lo, hi, s))  # w = 0: the bounds set the scale
+    sig = np.where(sig > 0, sig, forced_effort(lo, hi, s))  # w = 0: the bounds set the scale
     sig = np.where((sig > 0) & np.isfinite(sig), sig, 1.0)
     A, bu, bl, nrm = _rows(a, N, s, lo, hi, sig)
     f = np.zeros(r + 1)
@@ -205,7 +198,7 @@ def least_violation_reduced(j, w, lo, hi, split=None) -> Solved:
     K, n, r = N.shape
     # the scale of the efforts: |a|, or the bounds that keep tau from zero (else the LP's
     # numbers span the bounds' magnitude against O(1) and DAQP may not settle it)
-    sig = np.maximum(np.abs(a).max(axis=1), _pushed(lo, hi, 1.0))
+    sig = np.maximum(np.abs(a).max(axis=1), forced_effort(lo, hi, 1.0))
     sig = np.where((sig > 0) & np.isfinite(sig), sig, 1.0)
     out = Solved.empty(K, n)
     A = np.zeros((K, 2 * n, r + 1))
