@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from hypothesis import settings
 
 import pkmtorque as pk
+
+# property-based tests: a fixed set of examples by default (a red build reproduces as it is),
+# fresh random ones with PKMTORQUE_HYPOTHESIS=explore (run that before a release)
+settings.register_profile("fixed", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("PKMTORQUE_HYPOTHESIS", "fixed"))
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "urdf"

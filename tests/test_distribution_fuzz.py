@@ -28,7 +28,9 @@ from pkmtorque.errors import PkmError
 
 EXAMPLES = int(os.environ.get("PKMTORQUE_EXAMPLES", "150"))
 FUZZ = settings(
-    max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), derandomize=False
+    max_examples=EXAMPLES,
+    deadline=None,
+    suppress_health_check=list(HealthCheck),
 )
 
 
@@ -280,3 +282,18 @@ def test_the_range_check_holds_on_every_route(capsys):
         assert main(["distribute", "2rrr", "--wrench", "1e250,0,0", *extra]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: --wrench:") and err.count("\n") == 1, err
+
+
+def test_zero_wrench_with_a_bound_pinned_at_zero_is_the_zero_torque():
+    # found by the fuzz on CI: w = 0, one effort pinned to [0, 0], no bound forcing effort;
+    # the LP was scaled by the bounds alone and its rounding (5e-17) judged against a peak of
+    # zero, so min-max called tau = 0 infeasible
+    j = np.array([[-2.0, 2.0, 1.0, 2.0]])
+    lo = np.array([-1.15276794, 0.0, -np.inf, -np.inf])
+    hi = np.array([3.50648361, 0.0, 1.89264259, 0.38188913])
+    for method in ("minmax", "minnorm", "weighted", "smooth"):
+        for J, W in ((j, [0.0]), (np.stack([j, 1.05 * j]), np.zeros((2, 1)))):
+            d = distribute(J, W, method, lower=lo, upper=hi)
+            assert np.all(d.feasible) and np.all(np.asarray(d.tau) == 0), method
+    d = distribute(j, [0.0], "minmax", lower=lo, upper=hi)
+    assert d.unique and d.lower_bound == 0 and d.is_optimal(1e-12)

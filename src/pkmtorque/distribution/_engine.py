@@ -89,8 +89,15 @@ def minmax(j, w, s, lo, hi, tol: float, _retry: bool = True) -> Solved:
     K, _, n = j.shape
     out = Solved.empty(K, n)
     lo, hi = np.broadcast_to(lo, (K, n)), np.broadcast_to(hi, (K, n))
-    for c in chunks(K):
-        out.put(c, _minmax_chunk(j[c], w[c], s, lo[c], hi[c], tol))
+    # w = 0 with 0 inside the bounds: tau = 0 is the optimum exactly (peak 0, the only point);
+    # the LP would be scaled by the bounds alone and judge its rounding (1e-17) against a
+    # peak of zero
+    zero = ~w.any(axis=1) & (lo <= 0).all(axis=1) & (hi >= 0).all(axis=1)
+    out.lower_bound[zero], out.unique[zero], out.checked[zero] = 0.0, True, True
+    rest = np.flatnonzero(~zero)
+    for c in chunks(rest.size):
+        k = c if rest.size == K else rest[c]  # slices (views) where no row is zero
+        out.put(k, _minmax_chunk(j[k], w[k], s, lo[k], hi[k], tol))
     if _retry:
         _settle(out, j, w, s, lo, hi, tol)
     # a violation within rounding of zero: feasible after all; solve again with the bounds
