@@ -90,7 +90,10 @@ def _unit(j, w, lower, upper):
 
 def _check_feasible(j, w, tau, lower, upper, tol=1e-8):
     resid = np.abs(j @ tau - w).max()
-    scale = (np.abs(j) @ np.abs(tau) + np.abs(w)).max()
+    # the scale of a backward-stable solution's residual, max|j| ||tau||_1 + max|w|: not a
+    # row's own |j_i| |tau| (a row may hold only efforts at rounding level, 1e-18 beside a
+    # peak of 5e-3 that the bounds force on a column absent from it)
+    scale = np.abs(j).max() * np.abs(tau).sum() + np.abs(w).max()
     assert resid <= tol * scale, (resid, scale)
     peak = np.abs(tau).max()
     if lower is not None:
@@ -282,6 +285,20 @@ def test_the_range_check_holds_on_every_route(capsys):
         assert main(["distribute", "2rrr", "--wrench", "1e250,0,0", *extra]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: --wrench:") and err.count("\n") == 1, err
+
+
+def test_an_effort_forced_by_its_bound_on_a_column_of_zeros():
+    # found by the fuzz on CI: w = 0, column 0 of j is zero and its upper bound < 0 forces
+    # tau_0 = -0.0046; tau_1 = 1e-18 is rounding beside that peak, not a missed j tau = w
+    j = np.array([[0.0, 8.21618144]])
+    lo = np.array([-np.inf, -0.15863668])
+    hi = np.array([-0.00460198, 0.25766572])
+    for J, W in ((j, [0.0]), (np.stack([j, 1.03 * j]), np.zeros((2, 1)))):
+        d = distribute(J, W, "minmax", lower=lo, upper=hi)
+        assert np.all(d.feasible) and np.allclose(d.objective, 0.00460198, rtol=1e-12)
+        Js = J if J.ndim == 3 else J[None]
+        for jk, tau in zip(Js, np.atleast_2d(d.tau)):
+            _check_feasible(jk, np.zeros(1), tau, lo, hi)
 
 
 def test_zero_wrench_with_a_bound_pinned_at_zero_is_the_zero_torque():

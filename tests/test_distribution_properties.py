@@ -39,9 +39,9 @@ def problems(draw, bounded: bool, r_max: int = 4, degenerate: bool | None = None
         degenerate = draw(st.booleans())
     if degenerate:
         j = rng.integers(-2, 3, size=(m, n)).astype(float)
-        if draw(st.booleans()):  # symmetric legs
+        if draw(st.booleans()):  # symmetric legs, or two actuators along one line
             a, b = rng.choice(n, 2, replace=False)
-            j[:, b] = j[:, a]
+            j[:, b] = j[:, a] * draw(st.sampled_from([1.0, -1.0, 0.3, -2.7]))
     else:
         j = rng.normal(size=(m, n))
     assume(np.linalg.matrix_rank(j) == m and np.linalg.cond(j) < 1e4)
@@ -211,3 +211,53 @@ def test_batched_equals_per_configuration(probs, bounded):
         d1 = distribute(js[k], ws[k], weights=s, lower=lo, upper=hi)
         np.testing.assert_allclose(db.tau[k], d1.tau, atol=1e-9 * max(1.0, d1.max_abs))
         assert db.feasible[k] == d1.feasible
+
+
+@SETTINGS
+@given(st.integers(2, 3), st.integers(0, 2**32 - 1), st.booleans(), st.booleans())
+def test_single_r1_with_bounds_equals_the_batched_route(m, seed, weighted, parallel):
+    # the single call's closed form on the segment the bounds allow (its end-point
+    # certificate from the data) against the batched route and the LP oracle
+    rng = np.random.default_rng(seed)
+    n = m + 1
+    j = rng.normal(size=(m, n))
+    if parallel:  # two actuators along one line: facets with a zero denominator
+        a, b = rng.choice(n, 2, replace=False)
+        j[:, b] = j[:, a] * rng.choice([0.3, -2.7])
+    assume(np.linalg.cond(j) < 1e4)
+    w = rng.normal(size=m)
+    s = rng.uniform(0.3, 3.0, n) if weighted else None
+    t0 = lp_minmax(j, w, np.full(n, -np.inf), np.full(n, np.inf), np.ones(n) if s is None else s)
+    lo = rng.uniform(-1.5, 0.3, n) * t0  # binding on most draws, infeasible on some
+    hi = lo + rng.uniform(0.2, 3.0, n) * t0
+    d1 = distribute(j, w, lower=lo, upper=hi, weights=s)
+    db = distribute(j[None], w[None], lower=lo, upper=hi, weights=s)
+    assert d1.feasible == db.feasible[0]
+    if not d1.feasible:
+        return
+    t = lp_minmax(j, w, lo, hi, np.ones(n) if s is None else s)
+    _check_optimal(j, w, lo, hi, np.ones(n) if s is None else s, d1, t)
+    np.testing.assert_allclose(d1.tau, db.tau[0], atol=1e-9 * max(1.0, d1.max_abs))
+    assert d1.unique == db.unique[0]
+
+
+def test_parallel_columns_give_a_true_certificate():
+    # columns 0 and 1 parallel (1 / 0.3 apart): the zonotope facet they span has a zero
+    # denominator and a rounding numerator; its quotient (inf) once became the "lower bound"
+    # 1.8e308 of the batched route, which certified anything
+    j = np.array(
+        [
+            [-0.01634797280164873, -0.05449324267216243, -0.7527654475494662, -2.2029943025532854],
+            [0.6194052200429291, 2.0646840668097637, 1.0532708428608393, 2.328620959304359],
+            [-0.3012261643104811, -1.0040872143682704, -1.02573385732244, 0.7311681936509822],
+        ]
+    )
+    w = np.array([0.3249331096842568, -0.18598838639724263, 0.7347154940420287])
+    lo, hi = np.full(4, -np.inf), np.full(4, np.inf)
+    t = lp_minmax(j, w, lo, hi, np.ones(4))
+    for kw in ({}, {"lower": -2.0 * t, "upper": 2.0 * t}):
+        d1, db = distribute(j, w, **kw), distribute(j[None], w[None], **kw)[0]
+        for d in (d1, db):
+            assert abs(d.objective - t) <= 1e-9 * t
+            assert abs(d.lower_bound - t) <= 1e-9 * t, d.lower_bound
+        assert d1.unique == db.unique

@@ -21,6 +21,7 @@ __all__ = [
     "t_scale",
     "bound_scale",
     "forced_effort",
+    "closes",
     "ratio",
     "dual_bound_rows",
     "chunks",
@@ -149,6 +150,13 @@ def dual_bound_rows(j, w, y, mu, lo, hi, s) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         lb = np.where(den > 0, num / den, 0.0)
     return np.maximum(np.nan_to_num(lb, nan=0.0, posinf=0.0, neginf=0.0), 0.0)
+
+
+def closes(obj: np.ndarray, lb: np.ndarray, tol: float) -> np.ndarray:
+    """Where the certificate closes: the dual bound within ``tol`` (relative) below the
+    objective, and not above it (a lower bound above an attained objective is broken, not a
+    proof); ``obj == 0`` needs none (K,)."""
+    return ((obj - lb <= tol * obj) & (lb - obj <= tol * obj)) | (obj == 0)
 
 
 def chunks(K: int):

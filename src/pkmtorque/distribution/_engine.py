@@ -54,6 +54,7 @@ from ._batch import (
     Solved,
     bound_scale,
     chunks,
+    closes,
     dual_bound_rows,
     primal_ok,
     ratio,
@@ -138,7 +139,7 @@ def _settle(out: Solved, j, w, s, lo, hi, tol) -> None:
         out.put(k[better], new.take(better))
         out.lower_bound[k] = lb
         obj = (np.abs(out.tau[k]) / s).max(axis=1)
-        out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
+        out.checked[k] = closes(obj, lb, tol)
         k = k[~out.checked[k]]
 
 
@@ -213,7 +214,7 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
         share = ~ws[k] | (ne >= SUPPORT * ne.sum(axis=1, keepdims=True))
         out.tau[k], out.lower_bound[k] = tau, lb
         out.unique[k] = basic[k] & share.all(axis=1)
-        out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
+        out.checked[k] = closes(obj, lb, tol)
         tie = k[~out.unique[k]]
         if tie.size:  # the optimal set may be more than a point: its minimum-norm point
             t_hat = (np.abs(out.tau[tie]) / xs[tie]).max(axis=1)

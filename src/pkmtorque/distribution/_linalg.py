@@ -29,6 +29,9 @@ _SCREEN = 1e-8
 FACE_RTOL = 1e-12  # widening of an optimal set against rounding (relative to t*)
 UNIQUE_RTOL = 1e-6  # an optimal interval narrower than this (relative) is a point
 PLANAR_MIN_LB = 1e-3  # below this conditioning measure the closed-form minors lose digits
+# a zonotope facet counts only where its denominator exceeds this share of max(s) ||j||_F^m:
+# the minors' rounding (~1e-15 of that scale) then moves its quotient by less than 1e-10
+FACET_FLOOR = 1e-5
 
 
 def regular(smin, smax):
@@ -367,9 +370,13 @@ class PlanarFactor(Factor):
         a = araw - (araw * b).sum(axis=0) * b  # onto the row space: pinv(j) w
         s = p.s
         t = None
+        # a facet whose denominator is within rounding of zero (two parallel columns) says
+        # nothing: its quotient is noise over noise, even infinite
+        floor = FACET_FLOOR * float(s.max()) * fro**m
         for key, l1, l2 in facets:
+            den = s[l1] * np.abs(dets[l2]) + s[l2] * np.abs(dets[l1])
             with np.errstate(divide="ignore", invalid="ignore"):
-                v = np.abs(wt[key]) / (s[l1] * np.abs(dets[l2]) + s[l2] * np.abs(dets[l1]))
+                v = np.where(den > floor, np.abs(wt[key]) / den, 0.0)
             t = v if t is None else np.fmax(t, v)
         self.facet_bound = np.nan_to_num(t, nan=0.0)
         self._p = p

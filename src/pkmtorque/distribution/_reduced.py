@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._batch import FEAS, SUPPORT, Solved, dual_bound_rows, forced_effort, primal_ok
+from ._batch import FEAS, SUPPORT, Solved, closes, dual_bound_rows, forced_effort, primal_ok
 from ._solvers import BIG, OPTIMAL, daqp_loop, linprog_solve
 
 __all__ = ["minmax_reduced", "least_violation_reduced"]
@@ -140,7 +140,7 @@ def minmax_reduced(j, w, s, lo, hi, tol) -> Solved:
         ne = np.abs(np.where(L[k] != 0, L[k], np.nan))
         share = np.nan_to_num(ne / np.nansum(ne, axis=1, keepdims=True), nan=1.0)
         out.tau[k], out.lower_bound[k] = tk, lb
-        out.checked[k] = (obj - lb <= tol * obj) | (obj == 0)
+        out.checked[k] = closes(obj, lb, tol)
         out.unique[k] = basic[k] & (share >= SUPPORT).all(axis=1)
         tie = k[~out.unique[k]]
         if tie.size:

@@ -70,6 +70,7 @@ import numpy as np
 from pkmtorque.errors import InputError
 
 from . import _engine
+from ._batch import closes
 from ._linalg import (
     FACE_RTOL,
     UNIQUE_RTOL,
@@ -249,8 +250,7 @@ def _certify(p: Problem, st: _State) -> None:
         if cols.size == 0:
             return
         obj = (np.abs(st.tau[:, cols]) / p.s[:, None]).max(axis=0)
-    bad = ~(obj - st.lb[cols] <= p.tol * obj)  # NaN-safe
-    bad &= ~(obj == 0)  # w = 0: tau = 0, nothing to certify (a NaN obj stays bad)
+    bad = ~closes(obj, st.lb[cols], p.tol)  # NaN-safe; w = 0: tau = 0, nothing to certify
     if bad.any():  # a gap: the exact solver decides, this answer stays a candidate
         rows = np.arange(st.done.size)[cols][bad]
         st.done[rows] = False

@@ -21,7 +21,7 @@ import threading
 import numpy as np
 
 from ._batch import SUPPORT
-from ._linalg import FACE_RTOL, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
+from ._linalg import FACE_RTOL, FACET_FLOOR, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS
 
 __all__ = ["single_any"]
@@ -79,11 +79,15 @@ def _single(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
     return _r1_tail(a, b, t, lb, sl, tol)
 
 
-def _single_planar(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
+def _single_planar(
+    j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float, lo=None, hi=None
+):
     """:class:`PlanarFactor` and its facet bound on Python floats (r = 1, m in (2, 3)).
 
     Unrolled: with (m + 1) columns there are few enough minors to write out, which is
-    several times faster than table-driven loops at this size.
+    several times faster than table-driven loops at this size. With bounds (``lo``, ``hi``
+    (n,) arrays) the optimum on the segment of feasible c (:func:`_r1_bounded`); ill-scaled or
+    ill-conditioned data then return None (the LP decides).
     """
     m = j.shape[0]
     sl = [1.0, 1.0, 1.0, 1.0][: m + 1] if s is None else s.tolist()
@@ -142,9 +146,11 @@ def _single_planar(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: floa
     for d in dets:
         D += d * d
     if not (1e-60 < fro2 < 1e60 and ww < 1e60 * fro2 and (ww == 0.0 or ww > 1e-60 * fro2)):
-        return _rescaled(j, w, s, tol)  # minors of m entries would overflow or underflow
+        # minors of m entries would overflow or underflow
+        return None if lo is not None else _rescaled(j, w, s, tol)
     if not (D > 0.0 and math.sqrt(D) >= PLANAR_MIN_LB * fro2 ** (m / 2)):
-        return _single(j, w, s, tol)  # ill-conditioned or singular: SVD variant
+        # ill-conditioned or singular: SVD variant
+        return None if lo is not None else _single(j, w, s, tol)
     rn = 1.0 / math.sqrt(D)
     b = [d * rn if q % 2 == 0 else -d * rn for q, d in enumerate(dets)]
     qs, best = 0, abs(dets[0])
@@ -158,11 +164,104 @@ def _single_planar(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: floa
         ab += ai * bi
     a = [ai - ab * bi for ai, bi in zip(a, b)]  # onto the row space: pinv(j) w
     t = 0.0
+    floor = FACET_FLOOR * max(sl) * fro2 ** (m / 2)  # (as PlanarFactor's)
     for num, l1, l2 in facets:
         den = sl[l1] * abs(dets[l2]) + sl[l2] * abs(dets[l1])
-        if den > 0.0 and abs(num) > t * den:
+        if den > floor and abs(num) > t * den:
             t = abs(num) / den
+    if lo is not None:
+        return _r1_bounded(a, b, t, sl, tol, lo.tolist(), hi.tolist(), j.T.tolist(), w.tolist())
     return _r1_tail(a, b, t, t, sl, tol)
+
+
+def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
+    """r = 1 with bounds on plain floats: tau(c) = a + b c on the segment [cL, cU] of c that
+    the bounds allow; f(c) = max_i |tau_i(c)| / s_i is convex, so the optimum is the
+    unbounded one (value t, set [olo, ohi]) where the two meet, else the end of the segment
+    nearer to it, a single point.
+
+    The certificate at an end c_e (``cols``: the columns of j, m = 2 or 3; ``wl``: w) is the
+    data's: y orthogonal to every column but the peak's i and the bound's p gives
+    ``g_i tau_i + g_p tau_p = y.w`` for every tau with j tau = w (g_k = y.c_k), so every
+    feasible tau has ``|tau_i| >= min over tau_p in [lo_p, hi_p] of |y.w - g_p tau_p| / |g_i|``.
+    Where i = p the bound itself forces ``|tau_p|``. None where the bounds leave no c or the
+    bound does not close (the LP and the batched route decide).
+    """
+    cL, cU, pL, pU = -math.inf, math.inf, -1, -1
+    for k, (ak, bk, lk, hk) in enumerate(zip(a, b, ll, hl)):
+        if bk > 0.0:
+            x, y = (lk - ak) / bk, (hk - ak) / bk
+        elif bk < 0.0:
+            x, y = (hk - ak) / bk, (lk - ak) / bk
+        else:
+            if not lk <= ak <= hk:
+                return None
+            continue
+        if x > cL:
+            cL, pL = x, k
+        if y < cU:
+            cU, pU = y, k
+    if not cL <= cU:
+        return None  # infeasible: the least violation is the batched route's
+    cap = t * (1.0 + FACE_RTOL)
+    olo, ohi, cm, pmax = -math.inf, math.inf, 0.0, 0.0
+    for ai, bi, si in zip(a, b, sl):
+        pi = abs(bi) / si
+        qi = (ai if bi >= 0 else -ai) / si
+        if pi > 0:
+            h, l_ = (cap - qi) / pi, (-cap - qi) / pi
+            if h < ohi:
+                ohi = h
+            if l_ > olo:
+                olo = l_
+            if pi > pmax:
+                pmax = pi
+        cm -= ai * bi  # c of the minimum-norm point, ~0
+    lo_c, hi_c = max(olo, cL), min(ohi, cU)
+    if lo_c <= hi_c:  # the unbounded optimum is reachable: its value, its certificate
+        c, lb, end = min(max(cm, lo_c), hi_c), t, -1
+        unique = (hi_c - lo_c) * pmax <= UNIQUE_RTOL * t
+    else:
+        c, end = (cL, pL) if ohi < cL else (cU, pU)
+        unique = True  # f rises strictly away from its optimal set
+    tau = [ai + bi * c for ai, bi in zip(a, b)]
+    tau = [v if not v < x else x for v, x in zip(tau, ll)]
+    tau = [v if not v > x else x for v, x in zip(tau, hl)]
+    obj, i = 0.0, 0
+    for k, (x, si) in enumerate(zip(tau, sl)):
+        if abs(x) / si > obj:
+            obj, i = abs(x) / si, k
+    if end >= 0:
+        lb = _r1_end_bound(cols, wl, i, end, ll[end], hl[end]) / sl[i]
+    if not _closes(obj, lb, tol) or not math.isfinite(sum(tau)):
+        return None
+    return tau, lb, unique
+
+
+def _r1_end_bound(cols, wl, i: int, p: int, lo_p: float, hi_p: float) -> float:
+    """A lower bound of |tau_i| over every tau with j tau = w and lo_p <= tau_p <= hi_p, from
+    the data (see :func:`_r1_bounded`); 0 where the pair gives none."""
+    if i == p:  # the bound keeps tau_p away from zero, or nothing
+        return max(lo_p, -hi_p, 0.0)
+    rest = [k for k in range(len(cols)) if k != i and k != p]
+    if len(cols) == 4:  # m = 3: y = c_u x c_v
+        (u0, u1, u2), (v0, v1, v2) = cols[rest[0]], cols[rest[1]]
+        y = (u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0)
+    else:  # m = 2: y perpendicular to c_u
+        u0, u1 = cols[rest[0]]
+        y = (u1, -u0)
+    gi = sum(x * yk for x, yk in zip(cols[i], y))
+    gp = sum(x * yk for x, yk in zip(cols[p], y))
+    yw = sum(x * yk for x, yk in zip(wl, y))
+    if gi == 0.0:
+        return 0.0
+    if gp == 0.0:
+        return abs(yw) / abs(gi)
+    z = yw / gp  # |yw - gp tau_p| vanishes at tau_p = z
+    if lo_p <= z <= hi_p:
+        return 0.0
+    e = lo_p if z < lo_p else hi_p  # the nearer end (finite: z lies beyond it)
+    return abs(yw - gp * e) / abs(gi)
 
 
 def _r1_tail(a, b, t, lb, sl, tol):
@@ -195,9 +294,15 @@ def _r1_tail(a, b, t, lb, sl, tol):
     for x, si in zip(tau, sl):
         if abs(x) / si > obj:
             obj = abs(x) / si
-    if not (obj - lb <= tol * obj or obj == 0.0) or not math.isfinite(sum(tau)):
+    if not _closes(obj, lb, tol) or not math.isfinite(sum(tau)):
         return None
     return tau, lb, (hi - lo if hi > lo else 0.0) * pmax <= UNIQUE_RTOL * t
+
+
+def _closes(obj: float, lb: float, tol: float) -> bool:
+    """Whether the certificate closes: lb within tol below obj, and not above it (a lower
+    bound above an attained objective is a broken bound, not a proof)."""
+    return obj == 0.0 or (obj - lb <= tol * obj and lb - obj <= tol * obj)
 
 
 def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
@@ -226,6 +331,9 @@ def single_any(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, lo, hi, tol: 
         sl = s.tolist()
         if not 1e-30 < min(sl) <= max(sl) < 1e30:
             return None  # the general route normalises the weights
+    if n == m + 1 and m in (2, 3) and lo is not None:
+        out = _single_planar(j, w, s, tol, lo, hi)
+        return out if out is not None else _single_lp(j, w, s, lo, hi, tol)
     if n != m + 1 or lo is not None:
         return _single_lp(j, w, s, lo, hi, tol) if n > m else None
     if m in (2, 3):
@@ -386,7 +494,7 @@ def _single_lp(j, w, s, lo, hi, tol):
         dd = float(np.abs(nlam_t) @ s)
         obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
     lb = num / dd if dd > 0.0 else 0.0
-    if not (math.isfinite(lb) and obj - lb <= tol * obj):
+    if not (math.isfinite(lb) and _closes(obj, lb, tol)):
         return None
     return tl, max(lb, 0.0), True
 
