@@ -62,7 +62,7 @@ from ._batch import (
     unit_rows,
 )
 from ._leastnorm import least_norm, least_norm_qp, least_violation
-from ._reduced import least_violation_reduced, minmax_reduced
+from ._reduced import minmax_reduced
 from ._solvers import BIG, INFEASIBLE, daqp_loop, linprog_solve
 
 __all__ = ["Solved", "minmax", "least_norm", "least_violation", "dual_bound_rows"]
@@ -229,13 +229,13 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
 
 def _reduced_answers(j, w, s, lo, hi, tol, flags) -> Solved:
     """:func:`._reduced.minmax_reduced` for the configurations DAQP did not settle in the
-    efforts; those it proved infeasible are confirmed by the least-violation LP alone (one LP
-    instead of two), and only where that finds no violation after all (j near singular)
-    solved as min-max again."""
+    efforts; those it proved infeasible are confirmed by the least-violation LP alone, in the
+    efforts too (:func:`._leastnorm.least_violation`: one LP instead of two, no SVD), and
+    only where that finds no violation after all (j near singular) solved as min-max again."""
     out = Solved.empty(len(j), j.shape[2])
     inf = np.flatnonzero(flags == INFEASIBLE)
-    if inf.size:
-        lv = least_violation_reduced(j[inf], w[inf], lo[inf], hi[inf])
+    if inf.size:  # in the efforts (no SVD; null-space coordinates where j tau = w is missed)
+        lv = least_violation(j[inf], w[inf], lo[inf], hi[inf])
         done = ~lv.feasible
         out.put(inf[done], lv.take(done))
         rest = np.setdiff1d(np.arange(len(j)), inf[done])
