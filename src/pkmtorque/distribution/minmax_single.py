@@ -187,50 +187,59 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
     Where i = p the bound itself forces ``|tau_p|``. None where the bounds leave no c or the
     bound does not close (the LP and the batched route decide).
     """
-    cL, cU, pL, pU = -math.inf, math.inf, -1, -1
-    for k, (ak, bk, lk, hk) in enumerate(zip(a, b, ll, hl)):
+    inf = math.inf
+    cL, cU, pL, pU = -inf, inf, -1, -1
+    cap = t * (1.0 + FACE_RTOL)
+    olo, ohi, cm, pmax = -inf, inf, 0.0, 0.0
+    k = 0
+    for ak, bk, lk, hk, sk in zip(a, b, ll, hl, sl):
         if bk > 0.0:
             x, y = (lk - ak) / bk, (hk - ak) / bk
+            pk, qk = bk / sk, ak / sk
         elif bk < 0.0:
             x, y = (hk - ak) / bk, (lk - ak) / bk
+            pk, qk = -bk / sk, -ak / sk
         else:
             if not lk <= ak <= hk:
                 return None
+            k += 1
             continue
         if x > cL:
             cL, pL = x, k
         if y < cU:
             cU, pU = y, k
+        h, l_ = (cap - qk) / pk, (-cap - qk) / pk  # the unbounded optimal set
+        if h < ohi:
+            ohi = h
+        if l_ > olo:
+            olo = l_
+        if pk > pmax:
+            pmax = pk
+        cm -= ak * bk  # c of the minimum-norm point, ~0
+        k += 1
     if not cL <= cU:
         return None  # infeasible: the least violation is the batched route's
-    cap = t * (1.0 + FACE_RTOL)
-    olo, ohi, cm, pmax = -math.inf, math.inf, 0.0, 0.0
-    for ai, bi, si in zip(a, b, sl):
-        pi = abs(bi) / si
-        qi = (ai if bi >= 0 else -ai) / si
-        if pi > 0:
-            h, l_ = (cap - qi) / pi, (-cap - qi) / pi
-            if h < ohi:
-                ohi = h
-            if l_ > olo:
-                olo = l_
-            if pi > pmax:
-                pmax = pi
-        cm -= ai * bi  # c of the minimum-norm point, ~0
-    lo_c, hi_c = max(olo, cL), min(ohi, cU)
+    lo_c = olo if olo > cL else cL
+    hi_c = ohi if ohi < cU else cU
     if lo_c <= hi_c:  # the unbounded optimum is reachable: its value, its certificate
-        c, lb, end = min(max(cm, lo_c), hi_c), t, -1
+        c, lb, end = (lo_c if cm < lo_c else hi_c if cm > hi_c else cm), t, -1
         unique = (hi_c - lo_c) * pmax <= UNIQUE_RTOL * t
     else:
         c, end = (cL, pL) if ohi < cL else (cU, pU)
         unique = True  # f rises strictly away from its optimal set
-    tau = [ai + bi * c for ai, bi in zip(a, b)]
-    tau = [v if not v < x else x for v, x in zip(tau, ll)]
-    tau = [v if not v > x else x for v, x in zip(tau, hl)]
+    tau = []
     obj, i = 0.0, 0
-    for k, (x, si) in enumerate(zip(tau, sl)):
-        if abs(x) / si > obj:
-            obj, i = abs(x) / si, k
+    k = 0
+    for ak, bk, lk, hk, sk in zip(a, b, ll, hl, sl):
+        v = ak + bk * c
+        if v < lk:
+            v = lk
+        elif v > hk:
+            v = hk
+        tau.append(v)
+        if abs(v) / sk > obj:
+            obj, i = abs(v) / sk, k
+        k += 1
     if end >= 0:
         lb = _r1_end_bound(cols, wl, i, end, ll[end], hl[end]) / sl[i]
     if not _closes(obj, lb, tol) or not math.isfinite(sum(tau)):
@@ -244,15 +253,18 @@ def _r1_end_bound(cols, wl, i: int, p: int, lo_p: float, hi_p: float) -> float:
     if i == p:  # the bound keeps tau_p away from zero, or nothing
         return max(lo_p, -hi_p, 0.0)
     rest = [k for k in range(len(cols)) if k != i and k != p]
+    ci, cp = cols[i], cols[p]
     if len(cols) == 4:  # m = 3: y = c_u x c_v
         (u0, u1, u2), (v0, v1, v2) = cols[rest[0]], cols[rest[1]]
-        y = (u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0)
+        y0, y1, y2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        gi = ci[0] * y0 + ci[1] * y1 + ci[2] * y2
+        gp = cp[0] * y0 + cp[1] * y1 + cp[2] * y2
+        yw = wl[0] * y0 + wl[1] * y1 + wl[2] * y2
     else:  # m = 2: y perpendicular to c_u
         u0, u1 = cols[rest[0]]
-        y = (u1, -u0)
-    gi = sum(x * yk for x, yk in zip(cols[i], y))
-    gp = sum(x * yk for x, yk in zip(cols[p], y))
-    yw = sum(x * yk for x, yk in zip(wl, y))
+        gi = ci[0] * u1 - ci[1] * u0
+        gp = cp[0] * u1 - cp[1] * u0
+        yw = wl[0] * u1 - wl[1] * u0
     if gi == 0.0:
         return 0.0
     if gp == 0.0:
