@@ -19,8 +19,9 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
   4. the results are cross-checked against Pinocchio at a handful of samples (loop residual,
      pose and both Jacobians to 1e-9): a disagreement also means the sequential route.
 
-  The sequential work is thus a fixed handful of samples whatever the path's length, and
-  short paths cost no more per sample than long ones.
+  The sequential work is thus a fixed handful of samples whatever the path's length; that
+  fixed cost and numpy's per-call overhead in each batched evaluation make short spatial
+  paths (about 200 samples) cost 3-4 times as much per sample as 2000-sample ones.
 """
 
 from __future__ import annotations
