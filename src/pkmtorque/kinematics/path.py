@@ -254,11 +254,14 @@ def _use_batched(targets: np.ndarray, batched: bool | None) -> bool:
 
 def levels(n: int) -> list[np.ndarray]:
     """The sample sets solved in turn: :data:`FIRST_LEVEL` samples by continuation, then
-    :data:`REFINE` times as many per level, the last level every sample."""
+    :data:`REFINE` times as many per level, the last level every sample; a level from which
+    every sample lies within ``2 * REFINE`` is followed by the last (one batched level fewer:
+    paths of 130-257 samples take one, of 2050-4097 two)."""
     out = [np.unique(np.round(np.linspace(0, n - 1, min(n, FIRST_LEVEL))).astype(int))]
     while out[-1].size < n:
+        last = (out[-1].size - 1) * 2 * REFINE + 1 >= n
         k = (out[-1].size - 1) * REFINE + 1
-        nxt = np.arange(n) if k >= n else np.round(np.linspace(0, n - 1, k)).astype(int)
+        nxt = np.arange(n) if last or k >= n else np.round(np.linspace(0, n - 1, k)).astype(int)
         out.append(np.union1d(out[-1], nxt))
     return out
 
@@ -308,6 +311,8 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
     except KinematicsError:
         return None
     done = _Solved(first, q_c, np.array(a_c), jc_c, je_c)
+    if progress is not None:
+        progress(first.size, n)
     sys0 = KinematicSystem(mech, "ik", target=targets[0])
     _, a0 = sys0(q_c[0])
     sys0.signature(a0)  # (picks the square rows where there are)
