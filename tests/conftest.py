@@ -16,7 +16,10 @@ import pkmtorque as pk
 # fresh random ones with PKMTORQUE_HYPOTHESIS=explore (run that before a release)
 settings.register_profile("fixed", derandomize=True)
 settings.register_profile("explore", derandomize=False)
-settings.load_profile(os.environ.get("PKMTORQUE_HYPOTHESIS", "fixed"))
+_PROFILE = os.environ.get("PKMTORQUE_HYPOTHESIS", "fixed")
+if _PROFILE not in ("fixed", "explore"):
+    raise pytest.UsageError(f"PKMTORQUE_HYPOTHESIS={_PROFILE!r}: use 'fixed' or 'explore'")
+settings.load_profile(_PROFILE)
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "urdf"

@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from lp_oracle import lp_min_violation, lp_minmax, lp_minmax_weighted
+from lp_oracle import lp_min_violation, lp_minmax, lp_minmax_weighted, qp_min_norm
 from pkmtorque.distribution import distribute
 from pkmtorque.errors import SingularityError
 
@@ -230,12 +230,17 @@ def test_single_r1_with_bounds_equals_the_batched_route(m, seed, weighted, paral
     t0 = lp_minmax(j, w, np.full(n, -np.inf), np.full(n, np.inf), np.ones(n) if s is None else s)
     lo = rng.uniform(-1.5, 0.3, n) * t0  # binding on most draws, infeasible on some
     hi = lo + rng.uniform(0.2, 3.0, n) * t0
+    lo[rng.random(n) < 0.3] = -np.inf  # one-sided bounds: segments open on one side
+    hi[rng.random(n) < 0.3] = np.inf
     d1 = distribute(j, w, lower=lo, upper=hi, weights=s)
     db = distribute(j[None], w[None], lower=lo, upper=hi, weights=s)
     assert d1.feasible == db.feasible[0]
-    if not d1.feasible:
-        return
     t = lp_minmax(j, w, lo, hi, np.ones(n) if s is None else s)
+    assert d1.feasible == (t is not None)
+    if not d1.feasible:
+        v = lp_min_violation(j, w, lo, hi)
+        assert abs(d1.violation - v) <= 1e-8 * max(1.0, v)
+        return
     _check_optimal(j, w, lo, hi, np.ones(n) if s is None else s, d1, t)
     np.testing.assert_allclose(d1.tau, db.tau[0], atol=1e-9 * max(1.0, d1.max_abs))
     assert d1.unique == db.unique[0]
@@ -261,3 +266,64 @@ def test_parallel_columns_give_a_true_certificate():
             assert abs(d.objective - t) <= 1e-9 * t
             assert abs(d.lower_bound - t) <= 1e-9 * t, d.lower_bound
         assert d1.unique == db.unique
+
+
+# found by a review: the r = 1 closed forms where b has entries at rounding level (parallel or
+# zero columns) or the weights spread; each against the LP oracle, single and batched
+_REVIEW_CASES = [
+    # an exactly zero entry of b at rounding level (columns 1, 2 parallel): its bound once
+    # set c ~ 1e16 and a single call called an infeasible problem feasible
+    ([[1, 0.1, -0.27], [0.2, 0.3, -0.81]], [1, 0.5], None, [-np.inf] * 3, [0.5, np.inf, np.inf]),
+    # facets dropped by a floor scaled by max(s) ||j||^m: a crash (single), a wrong refusal
+    ([[1, 0, 1], [0, 1, 1]], [1, -1], [1e-5, 1e-5, 1], [-np.inf, -np.inf, -5], [np.inf] * 3),
+    ([[1e-6, 1, -1], [0, 1, 1]], [0, 1], None, [-1, -np.inf, -np.inf], [np.inf] * 3),
+    # ... and a wrong tau certified as the only optimum
+    ([[0, 1, 0], [0, 0, 1]], [1, 2], [1e5, 1, 1], [-5, -np.inf, -np.inf], [3, np.inf, np.inf]),
+    ([[1, 1, 2], [0, 1, 2]], [1, 0], [1e-3, 1e3, 1e3], [-np.inf, -np.inf, -5], [np.inf, np.inf, 5]),
+    ([[1, 0, 1], [0, 1, 1]], [1, -1], [1e-6, 1e-6, 1], [-np.inf] * 3, [np.inf] * 3),
+    # a zero column with weights spread 500 (cond 1500): near-flat lines of slope 1e-17 put
+    # the minimum-norm point at tau_0 = 2.3e5 instead of 0
+    (
+        [
+            [0.0, -0.8977603289754029, -0.27225811184788345, -0.10687156391014246],
+            [0.0, -0.9806726203969757, -0.9736053059103188, 0.5667638434177877],
+            [0.0, 1.2674866114270573, 0.4147576376782547, 0.11667699988781602],
+        ],
+        [1.3659577035315549, -1.201711867835604, -0.1625928639018817],
+        [2.2324400566875875, 0.00492412170752366, 0.9807885048315994, 0.00438363515900908],
+        [-5.0, -np.inf, -np.inf, -np.inf],
+        [3.0, np.inf, np.inf, np.inf],
+    ),
+]
+
+
+@pytest.mark.parametrize("j, w, s, lo, hi", _REVIEW_CASES)
+@pytest.mark.parametrize("bounded", [True, False])
+@pytest.mark.parametrize("batched", [True, False])
+def test_r1_closed_forms_on_degenerate_columns(j, w, s, lo, hi, bounded, batched):
+    j, w = np.array(j, float), np.array(w, float)
+    n = j.shape[1]
+    s = None if s is None else np.array(s, float)
+    ss = np.ones(n) if s is None else s
+    lo, hi = (np.array(lo, float), np.array(hi, float)) if bounded else (None, None)
+    L = np.full(n, -np.inf) if lo is None else lo
+    H = np.full(n, np.inf) if hi is None else hi
+    d = distribute(
+        j[None] if batched else j, w[None] if batched else w, lower=lo, upper=hi, weights=s
+    )
+    d = d[0] if batched else d
+    t = lp_minmax(j, w, L, H, ss)
+    if t is None:
+        assert not d.feasible
+        assert abs(d.violation - lp_min_violation(j, w, L, H)) <= 1e-8
+        return
+    assert d.feasible and abs(d.objective - t) <= 1e-9 * t, (d.objective, t)
+    # a valid bound, closed to 1e-9 (1e-7 where the weights spread 1e6: the README's limit)
+    gap = 1e-9 if ss.max() / ss.min() < 1e5 else 1e-7
+    assert t * (1 - gap) <= d.lower_bound <= t * (1 + 1e-9), (d.lower_bound, t)
+    assert np.abs(j @ d.tau - w).max() <= 1e-12 * max(1.0, np.abs(w).max(), d.max_abs)
+    assert np.all(d.tau >= L) and np.all(d.tau <= H)
+    # the minimum-norm point of the optimal set, by the QP oracle (HiGHS, or cvxopt)
+    ref = qp_min_norm(j, w, t, ss, L, H)
+    assert ref is not None
+    assert np.abs(d.tau - ref).max() <= 1e-6 * max(1.0, np.abs(ref).max()), (d.tau, ref)

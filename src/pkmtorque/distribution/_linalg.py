@@ -29,9 +29,12 @@ _SCREEN = 1e-8
 FACE_RTOL = 1e-12  # widening of an optimal set against rounding (relative to t*)
 UNIQUE_RTOL = 1e-6  # an optimal interval narrower than this (relative) is a point
 PLANAR_MIN_LB = 1e-3  # below this conditioning measure the closed-form minors lose digits
-# a zonotope facet counts only where its denominator exceeds this share of max(s) ||j||_F^m:
-# the minors' rounding (~1e-15 of that scale) then moves its quotient by less than 1e-10
-FACET_FLOOR = 1e-5
+# a zonotope facet counts only where its minors exceed this share of their Hadamard bounds
+# (the products of their columns' norms): their rounding (~1e-15 of that bound) then moves its
+# quotient by less than 1e-11
+FACET_FLOOR = 1e-4
+# entries of a unit null vector below this are rounding of zeros (parallel or zero columns)
+FLAT_B = 1e-12
 
 
 def regular(smin, smax):
@@ -370,11 +373,16 @@ class PlanarFactor(Factor):
         a = araw - (araw * b).sum(axis=0) * b  # onto the row space: pinv(j) w
         s = p.s
         t = None
-        # a facet whose denominator is within rounding of zero (two parallel columns) says
-        # nothing: its quotient is noise over noise, even infinite
-        floor = FACET_FLOOR * float(s.max()) * fro**m
+        # a facet whose minors are degenerate beside their own columns (two parallel columns:
+        # |d| / prod |c_k| at rounding level) says nothing: its quotient is noise over noise
+        # (once infinite). Relative to each minor's Hadamard bound, so that accurate facets on
+        # short columns or small weights stay (dropping one that sets t* would misplace the
+        # optimal set)
+        cn = [np.sqrt(sum(x * x for x in ci)) for ci in c]
+        had = [np.prod([cn[k] for k in keep], axis=0) for keep in keeps]
         for key, l1, l2 in facets:
             den = s[l1] * np.abs(dets[l2]) + s[l2] * np.abs(dets[l1])
+            floor = FACET_FLOOR * (s[l1] * had[l2] + s[l2] * had[l1])
             with np.errstate(divide="ignore", invalid="ignore"):
                 v = np.where(den > floor, np.abs(wt[key]) / den, 0.0)
             t = v if t is None else np.fmax(t, v)

@@ -73,6 +73,7 @@ from . import _engine
 from ._batch import closes
 from ._linalg import (
     FACE_RTOL,
+    FLAT_B,
     UNIQUE_RTOL,
     Factor,
     HouseholderFactor,
@@ -254,7 +255,9 @@ def _certify(p: Problem, st: _State) -> None:
     if bad.any():  # a gap: the exact solver decides, this answer stays a candidate
         rows = np.arange(st.done.size)[cols][bad]
         st.done[rows] = False
-        st.cand[rows] = np.isfinite(st.lb[rows])
+        # a candidate for the engine to compare with: a valid bound, not one above its own
+        # objective (that bound is broken, and would be kept as the answer's certificate)
+        st.cand[rows] = np.isfinite(st.lb[rows]) & (st.lb[rows] - obj[bad] <= p.tol * obj[bad])
     st.certify[cols] = False
 
 
@@ -336,7 +339,11 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
     n, N = a.shape
     cols = np.arange(N)
     sg = _sign(b)
-    pp = np.abs(b) / s  # slope of the rising line of actuator i
+    # entries of the unit null vector at rounding level are zeros (parallel or zero columns):
+    # their lines are flat; a slope of 1e-17 would bound the optimal set at c ~ 1e5 t and
+    # misplace the minimum-norm point
+    flat = np.abs(b) < FLAT_B
+    pp = np.where(flat, 0.0, np.abs(b) / s)  # slope of the rising line of actuator i
     qq = sg * a / s  # its intercept; the falling line is -(qq + pp c)
     planar = isinstance(f, PlanarFactor)
     if planar:  # t* and its certificate from the zonotope facets
@@ -356,8 +363,8 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
     # 1/min(s) and let the shallow lines (large s) drift off the optimum
     cap = t_u * (1.0 + FACE_RTOL)
     with np.errstate(invalid="ignore", divide="ignore"):
-        hi_o = np.fmin.reduce((cap - qq) / pp, axis=0)  # flat lines give +-inf or NaN
-        lo_o = np.fmax.reduce((-cap - qq) / pp, axis=0)
+        hi_o = np.fmin.reduce(np.where(flat, np.inf, (cap - qq) / pp), axis=0)
+        lo_o = np.fmax.reduce(np.where(flat, -np.inf, (-cap - qq) / pp), axis=0)
     c_mn = -(a * b).sum(axis=0)  # ~0: a is orthogonal to b
 
     z = None
@@ -381,8 +388,8 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
         with np.errstate(divide="ignore", invalid="ignore"):
             lc, hc = (lo_b - a) / b, (hi_b - a) / b
         inside = (lo_b <= a) & (a <= hi_b)
-        cl_i = np.where(b == 0, np.where(inside, -np.inf, np.inf), np.where(b > 0, lc, hc))
-        cu_i = np.where(b == 0, np.where(inside, np.inf, -np.inf), np.where(b > 0, hc, lc))
+        cl_i = np.where(flat, np.where(inside, -np.inf, np.inf), np.where(b > 0, lc, hc))
+        cu_i = np.where(flat, np.where(inside, np.inf, -np.inf), np.where(b > 0, hc, lc))
         ibl, ibu = cl_i.argmax(axis=0), cu_i.argmin(axis=0)
         cL, cU = cl_i[ibl, cols], cu_i[ibu, cols]
         infeasible = ~(cL <= cU)
@@ -393,9 +400,12 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
         inter = in_lo <= in_hi
         right = ~inter & (hi_o < cL)  # optimum lies below the feasible interval: c* = cL
         c = np.where(inter, np.clip(c_mn, in_lo, in_hi), np.where(right, cL, cU))
-        c = np.where(infeasible, 0.0, c)  # those samples are final already
+        # no unbounded optimal set: t_u is below t* (a facet left out), so the end of the
+        # segment nearer to that set is unknown; the exact engine decides
+        lost = ~(lo_o <= hi_o) & ~infeasible
+        c = np.where(infeasible | lost, 0.0, c)  # infeasible samples are final already
         width = np.where(inter, in_hi - in_lo, 0.0)
-        end = np.flatnonzero(~inter & ~infeasible)
+        end = np.flatnonzero(~inter & ~infeasible & ~lost)
         if end.size:  # at an end point the dual is the peak line there plus the binding bound
             te = a[:, end] + b[:, end] * c[end]
             kk = np.argmax(np.abs(te) / s, axis=0)
@@ -415,6 +425,8 @@ def _r1(p: Problem, f: Factor, st: _State) -> None:
     lb = t_u.copy() if planar else dual_bound(p, f, f.dual(z))
     if end.size:
         lb[end] = dual_bound(p, f, f.dual(ze, cols=end), mue, cols=end)
+    if p.has_bounds:
+        lb[lost] = np.nan
     if todo.size == N:
         st.put(slice(None), tau, lb, unique, obj=(np.abs(tau) / s).max(axis=0))
     else:
@@ -429,13 +441,17 @@ def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
 def _r1_infeasible(p, a, b, c_mn, cols, st) -> None:
     """Smallest maximal violation: min over c of max_i max(lo_i - tau_i, tau_i - hi_i)."""
     A, B = a[:, cols], b[:, cols]
+    Bf = np.where(np.abs(B) < FLAT_B, 0.0, B)  # (as in _r1: rounding of zeros is flat)
     lo, hi = p.lo[:, None], p.hi[:, None]
-    v, vlo, vhi = _min_of_max_lines(np.concatenate([lo - A, A - hi]), np.concatenate([-B, B]))
+    v, vlo, vhi = _min_of_max_lines(np.concatenate([lo - A, A - hi]), np.concatenate([-Bf, Bf]))
     c = np.where(vlo <= vhi, np.clip(c_mn[cols], vlo, vhi), 0.5 * (vlo + vhi))
     tv = A + B * c
     viol = np.maximum(lo - tv, tv - hi).max(axis=0)
     real = viol > 1e-9 * np.maximum(np.abs(tv).max(axis=0), 1e-300)
-    # below that it is feasible up to rounding: left to the exact solver
+    # below that it is feasible up to rounding: left to the exact solver. The violation
+    # reported is the minimum itself (c lies in its set widened against rounding, where the
+    # attained one may exceed it by 1e-12 of the bounds' magnitude)
+    viol = np.where(np.isfinite(v), np.minimum(viol, v), viol)
     st.put(cols[real], np.clip(tv[:, real], lo, hi), np.nan, False, viol[real], certify=False)
 
 

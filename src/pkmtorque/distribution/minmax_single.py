@@ -21,7 +21,7 @@ import threading
 import numpy as np
 
 from ._batch import SUPPORT
-from ._linalg import FACE_RTOL, FACET_FLOOR, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
+from ._linalg import FACE_RTOL, FACET_FLOOR, FLAT_B, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS
 
 __all__ = ["single_any"]
@@ -164,9 +164,26 @@ def _single_planar(
         ab += ai * bi
     a = [ai - ab * bi for ai, bi in zip(a, b)]  # onto the row space: pinv(j) w
     t = 0.0
-    floor = FACET_FLOOR * max(sl) * fro2 ** (m / 2)  # (as PlanarFactor's)
+    # facets whose minors are degenerate beside their Hadamard bounds say nothing (as
+    # PlanarFactor's): had[q] = the product of the norms of the columns but q
+    if m == 3:
+        c0, c1, c2, c3 = (
+            math.sqrt(x0 * x0 + y0 * y0 + z0 * z0),
+            math.sqrt(x1 * x1 + y1 * y1 + z1 * z1),
+            math.sqrt(x2 * x2 + y2 * y2 + z2 * z2),
+            math.sqrt(x3 * x3 + y3 * y3 + z3 * z3),
+        )
+        had = (c1 * c2 * c3, c0 * c2 * c3, c0 * c1 * c3, c0 * c1 * c2)
+    else:
+        c0, c1, c2 = (
+            math.sqrt(x0 * x0 + y0 * y0),
+            math.sqrt(x1 * x1 + y1 * y1),
+            math.sqrt(x2 * x2 + y2 * y2),
+        )
+        had = (c1 * c2, c0 * c2, c0 * c1)
     for num, l1, l2 in facets:
         den = sl[l1] * abs(dets[l2]) + sl[l2] * abs(dets[l1])
+        floor = FACET_FLOOR * (sl[l1] * had[l2] + sl[l2] * had[l1])
         if den > floor and abs(num) > t * den:
             t = abs(num) / den
     if lo is not None:
@@ -193,13 +210,13 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
     olo, ohi, cm, pmax = -inf, inf, 0.0, 0.0
     k = 0
     for ak, bk, lk, hk, sk in zip(a, b, ll, hl, sl):
-        if bk > 0.0:
+        if bk >= FLAT_B:
             x, y = (lk - ak) / bk, (hk - ak) / bk
             pk, qk = bk / sk, ak / sk
-        elif bk < 0.0:
+        elif bk <= -FLAT_B:
             x, y = (hk - ak) / bk, (lk - ak) / bk
             pk, qk = -bk / sk, -ak / sk
-        else:
+        else:  # a flat line (b_k is 0 or its rounding: parallel or zero columns): tau_k = a_k
             if not lk <= ak <= hk:
                 return None
             k += 1
@@ -219,6 +236,8 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
         k += 1
     if not cL <= cU:
         return None  # infeasible: the least violation is the batched route's
+    if not olo <= ohi:
+        return None  # t is below the optimum (a facet left out): no set to place it by
     lo_c = olo if olo > cL else cL
     hi_c = ohi if ohi < cU else cU
     if lo_c <= hi_c:  # the unbounded optimum is reachable: its value, its certificate
@@ -282,7 +301,7 @@ def _r1_tail(a, b, t, lb, sl, tol):
     pp, qq = [], []
     qmax = pmax = cm = 0.0
     for ai, bi, si in zip(a, b, sl):
-        pi = abs(bi) / si
+        pi = abs(bi) / si if abs(bi) >= FLAT_B else 0.0  # (flat lines: as _r1_bounded's)
         qi = (ai if bi >= 0 else -ai) / si
         pp.append(pi)
         qq.append(qi)

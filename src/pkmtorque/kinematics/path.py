@@ -21,7 +21,7 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
 
   The sequential work is thus a fixed handful of samples whatever the path's length; that
   fixed cost and numpy's per-call overhead in each batched evaluation make short spatial
-  paths (about 200 samples) cost 3-4 times as much per sample as 2000-sample ones.
+  paths (about 200 samples) cost 2.4-2.9 times as much per sample as 2000-sample ones.
 """
 
 from __future__ import annotations
