@@ -117,7 +117,10 @@ def _client(client: Any, workers: int | None):
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",  # a free port: the scheduler serves HTTP anyway
-            silence_logs=logging.ERROR,
+            # CRITICAL, not ERROR: a worker whose heartbeat races the scheduler's shutdown
+            # logs a traceback at ERROR ("Failed to communicate with scheduler during
+            # heartbeat", seen once in 30 runs); task failures reach the client as exceptions
+            silence_logs=logging.CRITICAL,
         )
     try:
         with distributed.Client(cluster) as made:
