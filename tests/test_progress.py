@@ -71,7 +71,7 @@ def test_enabled_decides_over_the_terminal_and_json():
 # ---------------------------------------------------------------------- under a real pty
 #: a run that lasts well over a second after the bar starts, even on a fast idle machine
 LONG = ["trajectory", "2rrr", "--circle", "0.075,0.25,0.03", "--wrench", "-1,-1,0"]
-LONG += ["--samples", "60000"]
+LONG += ["--samples", "200000"]  # several seconds however fast the route gets
 #: a short run, for the flags: drawn from the start (the delay set to 0 in the child)
 SHORT = [*LONG[:-1], "2000"]
 _NO_DELAY = (
