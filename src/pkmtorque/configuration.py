@@ -18,7 +18,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import InputError, KinematicsError, NameNotFound, ShapeError, as_float_array
+from .errors import (
+    InputError,
+    KinematicsError,
+    NameNotFound,
+    ShapeError,
+    as_float_array,
+    require_finite,
+)
 
 __all__ = [
     "joint_names",
@@ -183,8 +190,7 @@ def check_configuration(
             f"got shape {q.shape}",
             key="configuration",
         )
-    if not np.all(np.isfinite(q)):
-        raise ShapeError("NaN or infinite values", key="configuration")
+    require_finite(q, "configuration")
     for name, sl in unit_blocks(model) if blocks is None else blocks:
         norm = np.atleast_1d(np.linalg.norm(q[..., sl], axis=-1))
         bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-6)

@@ -28,6 +28,7 @@ __all__ = [
     "format_choices",
     "check_known_keys",
     "as_float_array",
+    "require_finite",
 ]
 
 
@@ -283,3 +284,11 @@ def as_float_array(value, what: str):
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError, OverflowError):
         raise ShapeError(f"{what}: expected an array of real numbers, got {value!r:.60}") from None
+
+
+def require_finite(arr, key: str) -> None:
+    """Raise a :class:`ShapeError` keyed ``key`` where ``arr`` holds NaN or infinite values."""
+    import numpy as np
+
+    if not np.all(np.isfinite(arr)):
+        raise ShapeError("NaN or infinite values", key=key)

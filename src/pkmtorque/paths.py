@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, NameNotFound, ShapeError, as_float_array
+from .errors import InputError, NameNotFound, ShapeError, as_float_array, require_finite
 from .fileio import write_atomic
 from .spec.schema import TASK_COORDINATES, parse_task
 
@@ -142,8 +142,7 @@ class Path:
                 f"({', '.join(self.task)}), got {poses.shape}",
                 key="poses",
             )
-        if not np.all(np.isfinite(poses)):
-            raise ShapeError("NaN or infinite values", key="poses")
+        require_finite(poses, "poses")
         self.poses = poses
         if self.times is not None:
             self.times = check_times(self.times, len(poses))
@@ -193,8 +192,7 @@ def check_times(times: Any, n: int) -> np.ndarray:
     t = as_float_array(times, "times")
     if t.shape != (n,):
         raise ShapeError(f"expected shape ({n},), one time per sample, got {t.shape}", key="times")
-    if not np.all(np.isfinite(t)):
-        raise ShapeError("NaN or infinite values", key="times")
+    require_finite(t, "times")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         k = int(bad[0]) + 1
@@ -265,8 +263,7 @@ def hold_values(
             f"expected {len(task)} values ({', '.join(task)}), got shape {pose.shape}",
             key="seed_pose",
         )
-    if not np.all(np.isfinite(pose)):
-        raise ShapeError("NaN or infinite values", key="seed_pose")
+    require_finite(pose, "seed_pose")
     out = {name: float(v) for name, v in zip(task, pose, strict=True)}
     for name, value in parse_hold(overrides).items():
         if name not in out:

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, ShapeError, SingularityError, as_float_array
+from ..errors import InputError, ShapeError, SingularityError, as_float_array, require_finite
 
 __all__ = ["Capability", "capability", "FORCE_COMPONENTS", "MOMENT_COMPONENTS"]
 
@@ -265,8 +265,7 @@ class Capability:
                 f"shape {d.shape}",
                 key="directions",
             )
-        if not np.all(np.isfinite(d)):
-            raise ShapeError("NaN or infinite values", key="directions")
+        require_finite(d, "directions")
         single = d.ndim == 1
         c, g, o, nrm, valid, h, a = self._b()
         dk = d[None, None] if d.ndim == 1 else (d[None] if d.ndim == 2 else d)
@@ -512,8 +511,7 @@ def capability(
             raise ShapeError(
                 f"expected {m} values (or {big_n} rows of {m}), got shape {off.shape}", key="offset"
             )
-        if not np.all(np.isfinite(off)):
-            raise ShapeError("NaN or infinite values", key="offset")
+        require_finite(off, "offset")
         off = np.broadcast_to(off, (big_n, m)).astype(float)
     center = jb @ ((lo + hi) / 2.0)
     gens = jb * ((hi - lo) / 2.0)[None, None, :]

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import distribution
-from ..errors import InputError, ShapeError, SingularityError, as_float_array
+from ..errors import InputError, ShapeError, SingularityError, as_float_array, require_finite
 from .capability import FORCE_COMPONENTS, MOMENT_COMPONENTS, capability
 from .grid import Grid, make_grid
 from .sizing import effort_unit
@@ -201,8 +201,7 @@ def check_wrench(mech: Mechanism, wrench: Any) -> np.ndarray:
             f"expected {m} values ({', '.join(mech.wrench_components)}), got shape {w.shape}",
             key="wrench",
         )
-    if not np.all(np.isfinite(w)):
-        raise ShapeError("NaN or infinite values", key="wrench")
+    require_finite(w, "wrench")
     return w
 
 

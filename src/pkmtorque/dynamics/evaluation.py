@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..actuation import square_rows
-from ..errors import ShapeError, as_float_array
+from ..errors import ShapeError, as_float_array, require_finite
 from ..loops import FrameLoop, LoopConstraint, PointLoop
 
 if TYPE_CHECKING:  # annotations only
@@ -88,8 +88,7 @@ def motion_array(value: Any, n: int, nv: int, key: str) -> np.ndarray:
         raise ShapeError(
             f"expected shape {want}, one row per configuration, got {x.shape}", key=key
         )
-    if not np.all(np.isfinite(x)):
-        raise ShapeError("NaN or infinite values", key=key)
+    require_finite(x, key)
     return x
 
 

@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ShapeError, as_float_array
+from ..errors import ShapeError, as_float_array, require_finite
 from ..loops import FrameLoop, PointLoop
 from .evaluation import (
     generalized_forces,
@@ -86,8 +86,7 @@ def _wrench_array(mech: Mechanism, wrench: Any, n: int) -> np.ndarray:
             f"shape {w.shape}",
             key="wrench",
         )
-    if not np.all(np.isfinite(w)):
-        raise ShapeError("NaN or infinite values", key="wrench")
+    require_finite(w, "wrench")
     return np.array(w, dtype=float)
 
 

@@ -24,6 +24,7 @@ from ..errors import (
     NameNotFound,
     ShapeError,
     as_float_array,
+    require_finite,
 )
 from .newton import min_norm_step, newton
 from .system import KinematicSystem, wrap_angles
@@ -107,8 +108,7 @@ def check_targets(values: Any, width: int, what: str, names: tuple[str, ...]) ->
             f"expected {width} values ({', '.join(names)}) per sample, got shape {arr.shape}",
             key=what,
         )
-    if not np.all(np.isfinite(arr)):
-        raise ShapeError("NaN or infinite values", key=what)
+    require_finite(arr, what)
     return arr
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import distribution
 from .. import paths as _paths
-from ..errors import InputError, NameNotFound, ShapeError, SingularityError
+from ..errors import InputError, NameNotFound, ShapeError, SingularityError, require_finite
 from ..kinematics import track
 from .path_dynamics import PathLoads, method_loads, path_loads
 
@@ -97,8 +97,7 @@ def _wrench(mech, wrench: Any, n_samples: int) -> np.ndarray:
             f"({n_samples}), got shape {w.shape}",
             key="wrench",
         )
-    if not np.all(np.isfinite(w)):
-        raise ShapeError("NaN or infinite values", key="wrench")
+    require_finite(w, "wrench")
     return w
 
 
