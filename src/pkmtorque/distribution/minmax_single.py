@@ -20,7 +20,7 @@ import threading
 
 import numpy as np
 
-from ._batch import SUPPORT
+from ._batch import SUPPORT, closes
 from ._linalg import FACE_RTOL, FACET_FLOOR, FLAT_B, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS
 
@@ -261,7 +261,7 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
         k += 1
     if end >= 0:
         lb = _r1_end_bound(cols, wl, i, end, ll[end], hl[end]) / sl[i]
-    if not _closes(obj, lb, tol) or not math.isfinite(sum(tau)):
+    if not closes(obj, lb, tol) or not math.isfinite(sum(tau)):
         return None
     return tau, lb, unique
 
@@ -325,15 +325,9 @@ def _r1_tail(a, b, t, lb, sl, tol):
     for x, si in zip(tau, sl):
         if abs(x) / si > obj:
             obj = abs(x) / si
-    if not _closes(obj, lb, tol) or not math.isfinite(sum(tau)):
+    if not closes(obj, lb, tol) or not math.isfinite(sum(tau)):
         return None
     return tau, lb, (hi - lo if hi > lo else 0.0) * pmax <= UNIQUE_RTOL * t
-
-
-def _closes(obj: float, lb: float, tol: float) -> bool:
-    """Whether the certificate closes: lb within tol below obj, and not above it (a lower
-    bound above an attained objective is a broken bound, not a proof)."""
-    return obj == 0.0 or (obj - lb <= tol * obj and lb - obj <= tol * obj)
 
 
 def _rescaled(j: np.ndarray, w: np.ndarray, s: np.ndarray | None, tol: float):
@@ -525,7 +519,7 @@ def _single_lp(j, w, s, lo, hi, tol):
         dd = float(np.abs(nlam_t) @ s)
         obj = max(abs(t) / si for t, si in zip(tl, s.tolist()))
     lb = num / dd if dd > 0.0 else 0.0
-    if not (math.isfinite(lb) and _closes(obj, lb, tol)):
+    if not (math.isfinite(lb) and closes(obj, lb, tol)):
         return None
     return tl, max(lb, 0.0), True
 

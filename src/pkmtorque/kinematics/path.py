@@ -259,9 +259,9 @@ def levels(n: int) -> list[np.ndarray]:
     paths of 130-257 samples take one, of 2050-4097 two)."""
     out = [np.unique(np.round(np.linspace(0, n - 1, min(n, FIRST_LEVEL))).astype(int))]
     while out[-1].size < n:
-        last = (out[-1].size - 1) * 2 * REFINE + 1 >= n
+        last = (out[-1].size - 1) * 2 * REFINE + 1 >= n  # (also where REFINE alone reaches n)
         k = (out[-1].size - 1) * REFINE + 1
-        nxt = np.arange(n) if last or k >= n else np.round(np.linspace(0, n - 1, k)).astype(int)
+        nxt = np.arange(n) if last else np.round(np.linspace(0, n - 1, k)).astype(int)
         out.append(np.union1d(out[-1], nxt))
     return out
 
