@@ -136,3 +136,38 @@ def test_balance_of_the_stacked_system_from_the_batched_kinematics(name):
     act = mech.actuation_solver(mech.actuator_dofs)
     h = rng.normal(size=(6, mech.nv))
     np.testing.assert_allclose(act.balance_system(system, h), act.balance(jc, je, h), rtol=1e-13)
+
+
+@pytest.mark.parametrize("name", ["2rrr", "4rrr", "stewart8", "dual_ur5"])
+def test_det_signs_are_each_blocks_own_determinant_sign(name):
+    # grouped by block size (one gather per size): the same signs as block by block
+    mech = pk.load(name)
+    solver = mech.system_solver
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(20, mech.system_rows.size, mech.nv))
+    expected = np.stack(
+        [np.sign(np.linalg.det(a[:, b.rows[:, None], b.cols[None, :]])) for b in solver.blocks],
+        axis=1,
+    )
+    np.testing.assert_array_equal(solver.det_signs(a), expected)
+
+
+@pytest.mark.parametrize("name", ["2rrr", "4rrr", "stewart8", "delta4", "dual_ur5"])
+def test_the_ik_newton_step_is_the_minimum_norm_step(name):
+    # one LU solve on the independent rows where they are square, the truncated SVD
+    # elsewhere: the same step either way, and the SVD where the system is singular
+    import pinocchio as pin
+
+    from pkmtorque.kinematics import KinematicSystem, min_norm_step
+
+    mech = pk.load(name)
+    system = KinematicSystem(mech, "ik", target=mech.pose(mech.q0) + 0.01)
+    rng = np.random.default_rng(2)
+    for _ in range(4):
+        q = pin.integrate(mech.model, mech.q0, 0.05 * rng.normal(size=mech.nv))
+        f, a = system(q)
+        np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)
+    f, a = system(mech.q0)
+    a = a.copy()
+    a[mech.system_rows[0]] = 0.0  # a singular system: the SVD's truncated step, finite
+    np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)

@@ -416,10 +416,13 @@ def agrees_with_pinocchio(
     je: np.ndarray,
     targets: np.ndarray | None = None,
     samples: int = 9,
+    among: np.ndarray | None = None,
 ) -> bool:
     """Whether batched loop and task Jacobians (and, with targets, the closure and the
-    poses) agree with Pinocchio at ``samples`` samples spread over the batch, to 1e-9."""
-    for k in np.unique(np.linspace(0, len(qs) - 1, samples).astype(int)):
+    poses) agree with Pinocchio at ``samples`` samples spread over the batch (or over the
+    indices ``among``: those the batched kinematics computed), to 1e-9."""
+    pool = np.arange(len(qs)) if among is None or not len(among) else np.asarray(among)
+    for k in pool[np.unique(np.linspace(0, len(pool) - 1, samples).astype(int))]:
         jc_p, je_p = mech.jacobians(qs[k])
         scale = max(1.0, float(np.abs(jc_p).max(initial=0)), float(np.abs(je_p).max()))
         if (

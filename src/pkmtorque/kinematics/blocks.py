@@ -87,6 +87,7 @@ class BlockSolver:
         self._plan: list | None = None
         self._plan_t: list | None = None
         self._plan_f: list | None = None
+        self._det_groups: list | None = None
         r, c = pattern.shape
         if r == 0 or r > c:
             return
@@ -204,9 +205,22 @@ class BlockSolver:
         working mode finer than the sign of det(a) (their product, up to the constant sign of
         the permutation to block form), which two flips in two legs leave unchanged. For a
         square structure only; 0 where a block is singular."""
-        out = np.empty((a.shape[0], len(self.blocks)))
-        for k, blk in enumerate(self.blocks):
-            out[:, k] = np.sign(small_det(a[:, blk.rows[:, None], blk.cols[None, :]]))
+        if self._det_groups is None:  # blocks of one size: one gather, one closed form
+            sizes: dict[int, list[int]] = {}
+            for k, blk in enumerate(self.blocks):
+                sizes.setdefault(blk.rows.size, []).append(k)
+            self._det_groups = [
+                (
+                    np.array(ks),
+                    np.stack([self.blocks[k].rows for k in ks]),
+                    np.stack([self.blocks[k].cols for k in ks]),
+                )
+                for ks in sizes.values()
+            ]
+        n = a.shape[0]
+        out = np.empty((n, len(self.blocks)))
+        for ks, rows, cols in self._det_groups:
+            out[:, ks] = np.sign(small_det(_gather(a, rows, cols))).reshape(n, ks.size)
         return out
 
     def solve_transposed(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ from ..errors import (
     as_float_array,
     require_finite,
 )
-from .newton import min_norm_step, newton
+from .newton import newton
 from .system import KinematicSystem, wrap_angles
 
 if TYPE_CHECKING:  # annotations only: no import at run time
@@ -136,7 +136,7 @@ def continue_to(
     model = mech.model
     f, a = system.retarget(q, x_to)
     sig0 = system.signature(a)
-    dq = min_norm_step(a, f)
+    dq = system.step(a, f)
     if not np.all(np.isfinite(dq)):
         raise KinematicsError(
             "the target is beyond floating point from here (the step overflows)",
@@ -145,7 +145,7 @@ def continue_to(
         )
     step = float(np.linalg.norm(dq))
     q_pred = pin.integrate(model, q, dq)
-    res = newton(system, q_pred, model, mech.tol, max_iter=12)
+    res = newton(system, q_pred, model, mech.tol, max_iter=12, step=system.step)
     corr = float(np.linalg.norm(pin.difference(model, q_pred, res.q)))
     same_mode = sig0 == system.signature(system.a)
     if res.converged and same_mode and corr <= CORRECTION_RATIO * step + 1e-9:

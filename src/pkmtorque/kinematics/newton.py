@@ -43,9 +43,15 @@ class NewtonResult:
 
 
 def newton(
-    system: System, q: np.ndarray, model: pin.Model, tol: float = 1e-10, max_iter: int = 50
+    system: System,
+    q: np.ndarray,
+    model: pin.Model,
+    tol: float = 1e-10,
+    max_iter: int = 50,
+    step: Callable[[np.ndarray, np.ndarray], np.ndarray] = min_norm_step,
 ) -> NewtonResult:
-    """Damped Newton: minimum-norm steps, backtracking on max |F|.
+    """Damped Newton: minimum-norm steps (``step(a, f)``, default :func:`min_norm_step`),
+    backtracking on max |F|.
 
     The system is left evaluated at the returned q (callers reuse its Jacobians).
     """
@@ -54,7 +60,7 @@ def newton(
     for it in range(max_iter):
         if err < tol:
             return NewtonResult(q, err, it, True)
-        dq = min_norm_step(a, f)
+        dq = step(a, f)
         if not np.all(np.isfinite(dq)):
             return NewtonResult(q, err, it, False)  # a target beyond floating point
         t = 1.0

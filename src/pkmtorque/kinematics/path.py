@@ -16,8 +16,9 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
   3. every sample must converge, keep the first sample's working mode (the sign of the
      kinematic determinant) and need only a correction small beside its distance to its
      neighbours; otherwise the whole path takes the sequential route;
-  4. the results are cross-checked against Pinocchio at a handful of samples (loop residual,
-     pose and both Jacobians to 1e-9): a disagreement also means the sequential route.
+  4. the results are cross-checked against Pinocchio at five of the samples the batch solved
+     (loop residual, pose and both Jacobians to 1e-9): a disagreement also means the
+     sequential route.
 
   The sequential work is thus a fixed handful of samples whatever the path's length; that
   fixed cost and numpy's per-call overhead in each batched evaluation make short spatial
@@ -331,7 +332,9 @@ def _batched(mech: Mechanism, targets: np.ndarray, q0, progress=None):
         done.merge(new, *out, total=n if last else None)
         if progress is not None:
             progress(done.idx.size, n)
-    if not agrees_with_pinocchio(mech, done.q, done.jc, done.je, targets):
+    # the first level is Pinocchio's own: the check is on the samples the batch solved
+    batched = np.setdiff1d(done.idx, first)
+    if not agrees_with_pinocchio(mech, done.q, done.jc, done.je, targets, 5, batched):
         return None
     return done.q, done.jc, done.je
 

@@ -9,8 +9,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 from ..actuation import square_rows
+from .newton import min_norm_step
 
 if TYPE_CHECKING:  # annotations only: no import at run time
     from ..mechanism import Mechanism
@@ -135,6 +137,26 @@ class KinematicSystem:
         if self._rows.size == 0:
             return ()
         return (int(np.sign(np.linalg.det(a[self._rows]))),)
+
+    def step(self, a: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """The Newton step ``-A^+ F`` at an evaluation (``a``, ``f``) of this system.
+
+        For IK on a mechanism whose independent rows (:attr:`Mechanism.system_rows`) make a
+        square system (no idle motions), one LU solve on those rows, as the batched route
+        solves them: the same minimum-norm step as the truncated SVD wherever that system is
+        regular, at a tenth of its cost (30 x 30: 7 against 120 us). Elsewhere (assembly, FK,
+        idle motions), and where the LU's pivots spread beyond the SVD's truncation
+        (1e-10) or a pivot vanishes, :func:`~.newton.min_norm_step`.
+        """
+        m = self.mech
+        rows = m.system_rows
+        if self.kind == "ik" and rows.size == m.nv:
+            lu, _, x, info = dgesv(a[rows], f[rows])
+            if info == 0:
+                d = np.abs(lu.diagonal())
+                if d.min() > 1e-10 * d.max() and np.isfinite(x).all():
+                    return -x
+        return min_norm_step(a, f)
 
     def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         m = self.mech
