@@ -416,9 +416,6 @@ def _single_lp(j, w, s, lo, hi, tol):
     """
     m, n = j.shape
     bounded = lo is not None
-    jm = max(map(abs, j.ravel().tolist())) if m * n <= 16 else float(np.abs(j).max())
-    if not 1e-50 < jm < 1e50:
-        return None  # the batched route scales the data first
     key = (m, n, bounded)
     try:
         Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _WORK.lp[key]
@@ -426,6 +423,9 @@ def _single_lp(j, w, s, lo, hi, tol):
         Af, A, Aeq, bu, bl, sense, f, ns, ones, screen = _lp_work(key)
     js = j if s is None else j * s
     rho = np.sqrt((js * js) @ ones)
+    rl = rho.tolist()
+    if not (min(rl) > 1e-50 and max(rl) < 1e50):
+        return None  # a zero row, or data to scale first: the batched route
     np.divide(js, rho[:, None], out=Aeq)
     weq = w / rho
     # the scale of the optimum: |w_i / rho_i| <= sqrt(n) max |x| on a unit row, so
@@ -483,7 +483,6 @@ def _single_lp(j, w, s, lo, hi, tol):
     # (unit rows) and ||M||_F^2 <= m + 2 (r + 1); j = D Aeq S^-1 widens the ratio by the
     # spreads of the row norms D and the weights S at most. Above the library's singular
     # threshold the verdict is the exact one; below, the exact tests decide
-    rl = rho.tolist()
     ratio = abs(math.prod(lu.diagonal().tolist())) * min(rl) / max(rl)
     ratio /= screen  # sqrt(m) (m + 2 (r + 1))^(n / 2)
     if s is not None:
