@@ -246,6 +246,44 @@ def test_single_r1_with_bounds_equals_the_batched_route(m, seed, weighted, paral
     assert d1.unique == db.unique[0]
 
 
+@SETTINGS
+@given(st.integers(2, 6), st.integers(1, 3), st.integers(0, 2**32 - 1), st.booleans())
+def test_single_infeasible_calls_equal_the_batched_route(m, r, seed, one_sided):
+    # a single call whose bounds admit no solution takes the lean least-violation LP
+    # (microseconds, not the batched route's milliseconds): the same verdict, violation,
+    # efforts and fields as the batched route, the violation the oracle's
+    from pkmtorque.errors import InfeasibleError
+
+    rng = np.random.default_rng(seed)
+    n = m + r
+    j = rng.normal(size=(m, n))
+    assume(np.linalg.cond(j) < 1e3)
+    w = rng.normal(size=m)
+    t0 = distribute(j, w).objective
+    lo = np.full(n, -rng.uniform(0.2, 0.9) * t0)
+    hi = np.full(n, rng.uniform(0.2, 0.9) * t0)
+    if one_sided:
+        hi[rng.random(n) < 0.4] = np.inf
+    d1 = distribute(j, w, lower=lo, upper=hi)
+    db = distribute(j[None], w[None], lower=lo, upper=hi)
+    assert d1.feasible == db.feasible[0]
+    if d1.feasible:
+        return
+    v = lp_min_violation(j, w, lo, hi)
+    assert abs(d1.violation - v) <= 1e-8 * max(1.0, v)
+    # (r = 1: both exact closed forms where m is 2 or 3; otherwise an LP on either route, or
+    # the LP against the batched r = 1 closed form: rounding of DAQP's 1e-11 tolerances)
+    assert abs(d1.violation - db.violation[0]) <= 1e-10 * max(1.0, v)
+    assert np.all(d1.tau >= lo) and np.all(d1.tau <= hi)
+    # the efforts: a least-violation point (clipped), as the batched route's
+    viol_of = np.maximum(np.maximum(lo - d1.tau, d1.tau - hi), 0).max()
+    assert viol_of == 0.0 and d1.residual > 0
+    assert np.isnan(d1.lower_bound) and d1.unique is False and d1.bounds_enforced is True
+    assert d1.max_abs == pytest.approx(np.abs(d1.tau).max())
+    with pytest.raises(InfeasibleError, match="smallest achievable violation"):
+        distribute(j, w, lower=lo, upper=hi, raise_infeasible=True)
+
+
 def test_parallel_columns_give_a_true_certificate():
     # columns 0 and 1 parallel (1 / 0.3 apart): the zonotope facet they span has a zero
     # denominator and a rounding numerator; its quotient (inf) once became the "lower bound"

@@ -15,7 +15,7 @@ import numpy as np
 from pkmtorque.errors import InfeasibleError, InputError
 
 from .problem import DATA_RANGE, WEIGHT_RATIO, MethodResult, Problem, actuator_names, validate
-from .registry import METHODS, MethodRecord
+from .registry import METHODS, Infeasible, MethodRecord
 from .registry import method as method_record
 from .result import Distribution
 
@@ -196,7 +196,7 @@ def distribute(
         and 0 < tol < 1
     ):
         d = _single(fast, j, w, lower, upper, weights, actuated, tol, method)
-        if d is not None:
+        if d is not None and (d.feasible or not raise_infeasible):  # (the full route raises)
             return d
     p = validate(
         j,
@@ -241,6 +241,10 @@ def _plain_bound(b, n: int, fill: float) -> np.ndarray | None:
 def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str):
     """Lean path for one plain configuration: the method's ``single`` hook, or None.
 
+    The hook returns ``(tau, lower_bound, unique)`` for a certified optimum, or
+    :class:`~.registry.Infeasible` (the clipped least-violation efforts and the
+    violation) where no efforts meet the bounds; the checks here are the full route's.
+
     Reductions of these short vectors run on Python lists (numpy's per-call overhead costs
     more than the work here); the magnitudes of j and w are scanned once, for the range test
     and for the residual's scale.
@@ -282,7 +286,13 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
     out = fast(j, w, s, lo, hi, tol)
     if out is None:
         return None
-    tau, lb, unique = out
+    infeasible = type(out) is Infeasible  # no efforts meet the bounds: the least violation
+    if infeasible:
+        tau, viol = out
+        lb, unique = math.nan, False
+    else:
+        tau, lb, unique = out
+        viol = 0.0
     max_abs = max(map(abs, tau))
     objective = max(abs(x) / si for x, si in zip(tau, s.tolist())) if s is not None else max_abs
     t = np.array(tau)
@@ -304,7 +314,10 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
         r -= w
         resid = max(map(abs, r.tolist()))
         scale = jmax * n * max_abs + wmax
-    if not resid <= tol * scale:
+    if infeasible:
+        if not viol > tol * max_abs:
+            return None  # infeasible only within the caller's tolerance: the full route
+    elif not resid <= tol * scale:
         return None  # the full route judges it
     bounded = lo is not None
     return Distribution(
@@ -313,8 +326,8 @@ def _single(fast, j, w, lower, upper, weights, actuated, tol: float, method: str
         max_abs,
         objective,
         resid,
-        0.0,
-        True,
+        viol,
+        not infeasible,
         lb,
         unique,
         names,

@@ -56,7 +56,8 @@ clipped into the bounds (so it violates ``j tau = w`` instead, see ``residual``)
 
 A single unbatched configuration takes :func:`.minmax_single.single_any`: the r = 1 closed
 forms on Python floats, or the engine's LP for one configuration with few array operations
-(numpy's ~1 us per operation dominates at that size).
+(numpy's ~1 us per operation dominates at that size), and where the bounds admit no
+solution the least violation, by the same means.
 """
 
 from __future__ import annotations

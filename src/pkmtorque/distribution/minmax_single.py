@@ -4,9 +4,14 @@ Per-call numpy overhead (~1 us per operation) dominates problems this small, so
 
 * r = 1 without bounds runs the closed forms (planar facet formula, or pairs of lines after
   one LAPACK SVD, the interval tie-break, the dual certificate) on plain floats;
+* r = 1 with bounds, m in (2, 3): the closed form on the segment of the null-space
+  coordinate the bounds allow, and where they allow none the smallest maximal violation,
+  exact (the batched route's closed forms);
 * everything else (r >= 2, or bounds) is the engine's LP (:mod:`._engine`) for one
   configuration with as few array operations as possible: one DAQP call, the working set
-  polished by two LAPACK solves, the dual bound from the data.
+  polished by a LAPACK solve, the dual bound from the data; where DAQP finds the bounds
+  infeasible, the least-violation LP, lean as well (about 50 us instead of the batched
+  route's 0.5-2 ms).
 
 Every function returns ``None`` where the batched route must decide (rank deficiency or a
 screen that cannot rule it out, non-finite input, a certificate gap, an optimal set that may
@@ -20,9 +25,10 @@ import threading
 
 import numpy as np
 
-from ._batch import SUPPORT, closes
+from ._batch import FEAS, SUPPORT, closes
 from ._linalg import FACE_RTOL, FACET_FLOOR, FLAT_B, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
-from ._solvers import BIG, DAQP_SETTINGS
+from ._solvers import BIG, DAQP_SETTINGS, INFEASIBLE
+from .registry import Infeasible
 
 __all__ = ["single_any"]
 
@@ -218,7 +224,7 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
             pk, qk = -bk / sk, -ak / sk
         else:  # a flat line (b_k is 0 or its rounding: parallel or zero columns): tau_k = a_k
             if not lk <= ak <= hk:
-                return None
+                return _r1_least_violation(a, b, ll, hl)
             k += 1
             continue
         if x > cL:
@@ -235,7 +241,7 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
         cm -= ak * bk  # c of the minimum-norm point, ~0
         k += 1
     if not cL <= cU:
-        return None  # infeasible: the least violation is the batched route's
+        return _r1_least_violation(a, b, ll, hl)
     if not olo <= ohi:
         return None  # t is below the optimum (a facet left out): no set to place it by
     lo_c = olo if olo > cL else cL
@@ -264,6 +270,56 @@ def _r1_bounded(a, b, t, sl, tol, ll, hl, cols, wl):
     if not closes(obj, lb, tol) or not math.isfinite(sum(tau)):
         return None
     return tau, lb, unique
+
+
+def _r1_least_violation(a, b, ll, hl):
+    """r = 1, bounds that admit no c: the smallest maximal violation, ``min over c of max_k``
+    of the 2n lines ``lo_k - tau_k(c)`` and ``tau_k(c) - hi_k``, exact, on plain floats (the
+    batched ``_r1_infeasible``'s steps: the best intersection of a rising and a falling
+    line, or a flat line; c in the set of minimisers, widened against rounding, nearest the
+    minimum-norm c).
+
+    Returns :class:`Infeasible` (tau clipped into the bounds, the minimum as the violation),
+    or None where the violation is within rounding of zero (the LP decides).
+    """
+    al, be = [], []
+    cm = 0.0
+    for ak, bk, lk, hk in zip(a, b, ll, hl):
+        bf = 0.0 if abs(bk) < FLAT_B else bk
+        al += (lk - ak, ak - hk)
+        be += (-bf, bf)
+        cm -= ak * bk
+    v = -math.inf
+    for ai, bi in zip(al, be):
+        if bi > 0:
+            for ak, bk in zip(al, be):
+                if bk < 0:
+                    x = (ai * -bk + ak * bi) / (bi - bk)
+                    if x > v:
+                        v = x
+        elif bi == 0 and ai > v:
+            v = ai
+    fin = max((abs(x) for x in al if abs(x) < math.inf), default=0.0)
+    cap = v + FACE_RTOL * max(abs(v), fin)
+    lo, hi = -math.inf, math.inf
+    for ai, bi in zip(al, be):
+        if bi > 0:
+            x = (cap - ai) / bi
+            if x < hi:
+                hi = x
+        elif bi < 0:
+            x = (cap - ai) / bi
+            if x > lo:
+                lo = x
+    c = (lo if cm < lo else hi if cm > hi else cm) if lo <= hi else 0.5 * (lo + hi)
+    tv = [ak + bk * c for ak, bk in zip(a, b)]
+    viol = max(max(lk - t, t - hk) for t, lk, hk in zip(tv, ll, hl))
+    if not (viol > 1e-9 * max(max(map(abs, tv)), 1e-300) and math.isfinite(viol)):
+        return None  # feasible up to rounding (or overflow): the exact solver decides
+    if math.isfinite(v) and v < viol:
+        viol = v  # the minimum itself (c in its widened set may exceed it by rounding)
+    tau = [lk if t < lk else hk if t > hk else t for t, lk, hk in zip(tv, ll, hl)]
+    return Infeasible(tau, viol)
 
 
 def _r1_end_bound(cols, wl, i: int, p: int, lo_p: float, hi_p: float) -> float:
@@ -453,6 +509,8 @@ def _single_lp(j, w, s, lo, hi, tol):
         bl[:n] = [q if q >= -BIG else -BIG for q in ql]
     x, _, flag, info = _solve(None, f, A, bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
+        if flag == INFEASIBLE and bounded and s is None:  # (its violation is unweighted)
+            return _least_violation(j, w, Aeq, rhs_eq, sig, bu[:n], bl[:n], ll, hl, tol)
         return None
     lam = info["lam"]
     al = lam.tolist()
@@ -521,6 +579,69 @@ def _single_lp(j, w, s, lo, hi, tol):
     if not (math.isfinite(lb) and closes(obj, lb, tol)):
         return None
     return tl, max(lb, 0.0), True
+
+
+def _least_violation(j, w, Aeq, rhs_eq, sig, qu, ql, ll, hl, tol):
+    """One configuration DAQP found infeasible: ``min v`` s.t. ``j tau = w``,
+    ``lower - v <= tau <= upper + v`` (:func:`._leastnorm.least_violation`'s LP, lean), on
+    the unit rows and the scale ``sig`` of the min-max LP (``qu``, ``ql``: its bounds).
+
+    Returns :class:`Infeasible` where the LP's point meets ``j tau = w`` to rounding and its
+    violation exceeds ``tol`` of its peak (so that the result is infeasible in the caller's
+    terms as well); else None (the batched route decides).
+    """
+    m, n = j.shape
+    key = (m, n, "violation")
+    try:
+        Af, bu, bl, sense, f = _WORK.lp[key]
+    except (AttributeError, KeyError):  # this thread's first call at this shape
+        Af, bu, bl, sense, f = _violation_work(key)
+    Af[:m, :n] = Aeq
+    nv = n + 1
+    bu[nv : nv + m] = rhs_eq
+    bl[nv : nv + m] = rhs_eq
+    bu[nv + m : nv + m + n] = qu
+    bl[nv + m + n :] = ql
+    x, _, flag, _ = _solve(None, f, Af, bu, bl, sense, **DAQP_SETTINGS)
+    if flag < 0:
+        return None
+    tv = [v * sig for v in x.tolist()[:n]]
+    r = j @ np.array(tv)
+    r -= w
+    resid = max(map(abs, r.tolist()))
+    scale = float((np.abs(j) @ np.abs(np.array(tv))).max()) + max(map(abs, w.tolist()))
+    viol = max(max(a - t, t - b) for t, a, b in zip(tv, ll, hl))
+    peak = max(map(abs, tv))
+    if not (resid <= FEAS * scale and viol > tol * peak and viol > FEAS * peak):
+        return None  # a point that misses j tau = w, or a violation within rounding
+    tau = [a if t < a else b if t > b else t for t, a, b in zip(tv, ll, hl)]
+    return Infeasible(tau, viol)
+
+
+def _violation_work(key):
+    """This thread's arrays of :func:`_least_violation`'s LP for one shape (as
+    :func:`_lp_work`): variables (tau, v), simple bounds ``v >= 0``, rows ``[A 0] = b``,
+    ``tau - v <= upper``, ``tau + v >= lower`` (the data parts refilled by every call)."""
+    m, n, _ = key
+    nv = n + 1
+    Af = np.zeros((m + 2 * n, nv))
+    i = np.arange(n)
+    Af[m + i, i] = 1.0
+    Af[m : m + n, n] = -1.0
+    Af[m + n + i, i] = 1.0
+    Af[m + n :, n] = 1.0
+    bu = np.full(nv + m + 2 * n, BIG)
+    bl = np.full(nv + m + 2 * n, -BIG)
+    bl[n] = 0.0  # v >= 0
+    sense = np.zeros(bu.size, np.int32)
+    sense[nv : nv + m] = 5
+    f = np.zeros(nv)
+    f[n] = 1.0
+    out = (Af, bu, bl, sense, f)
+    if not hasattr(_WORK, "lp"):
+        _WORK.lp = {}
+    _WORK.lp[key] = out
+    return out
 
 
 def _solve(*args, **kwargs):

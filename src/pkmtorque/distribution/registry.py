@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from pkmtorque.errors import InputError, NameNotFound
 
@@ -31,17 +31,28 @@ __all__ = [
     "method",
     "require_pointwise",
     "record_field",
+    "Infeasible",
 ]
 
 #: ``solve(problem) -> MethodResult``: the batched solver
 Solver = Callable[["Problem"], "MethodResult"]
-#: ``single(j, w, weights, lower, upper, tol) -> (tau, lower_bound, unique)``, or ``None`` to
-#: defer to the batched route: one configuration as plain float64 arrays, no ``drop``; weights
-#: ``None`` or a valid (n,) float64 array; ``lower``/``upper`` both ``None`` or both valid (n,)
-#: float64 arrays with +-inf where unbounded; ``tau`` is a sequence of n floats meeting
-#: ``j tau = w`` and the bounds. It must itself decline (return ``None``) what it cannot
-#: handle: non-finite or singular data, an answer it cannot certify
+#: ``single(j, w, weights, lower, upper, tol) -> (tau, lower_bound, unique)``, an
+#: :class:`Infeasible`, or ``None`` to defer to the batched route: one configuration as plain
+#: float64 arrays, no ``drop``; weights ``None`` or a valid (n,) float64 array;
+#: ``lower``/``upper`` both ``None`` or both valid (n,) float64 arrays with +-inf where
+#: unbounded; ``tau`` is a sequence of n floats meeting ``j tau = w`` and the bounds. It must
+#: itself decline (return ``None``) what it cannot handle: non-finite or singular data, an
+#: answer it cannot certify
 Single = Callable[["np.ndarray", "np.ndarray", "np.ndarray | None", float], Any]
+
+
+class Infeasible(NamedTuple):
+    """A ``single`` hook's answer where no efforts meet the bounds: the efforts of the
+    smallest maximal bound violation on ``j tau = w`` clipped into the bounds (n floats),
+    and that violation [N·m or N]."""
+
+    tau: list
+    violation: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,8 +62,8 @@ class MethodRecord:
     Attributes:
         name: the name users pass as ``method=``.
         solve: the batched solver, ``solve(problem) -> MethodResult``.
-        single: optional fast path for one unbatched configuration without bounds or
-            ``drop`` (see :data:`Single`); ``None`` where there is none.
+        single: optional fast path for one unbatched configuration without ``drop`` (see
+            :data:`Single`); ``None`` where there is none.
         square: whether the method solves a square sub-matrix of j (the paper's particular
             solution, Choi, Seo & Lee, Eq. (4)): it is undefined where that sub-matrix is
             singular (``SingularityError(kind="square")``) and honours ``drop``; the others
