@@ -168,6 +168,11 @@ def test_the_ik_newton_step_is_the_minimum_norm_step(name):
         f, a = system(q)
         np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)
     f, a = system(mech.q0)
+    others = np.setdiff1d(np.arange(f.size), mech.system_rows)
+    if others.size:  # a residual on a row the LU leaves out: every row's least squares
+        g = f.copy()
+        g[others[0]] = 1e-3
+        np.testing.assert_allclose(system.step(a, g), min_norm_step(a, g), rtol=1e-9)
     a = a.copy()
     a[mech.system_rows[0]] = 0.0  # a singular system: the SVD's truncated step, finite
     np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)

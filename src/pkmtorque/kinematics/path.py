@@ -20,9 +20,11 @@ Two routes give the same numbers (each within the solver tolerance of the exact 
      (loop residual, pose and both Jacobians to 1e-9): a disagreement also means the
      sequential route.
 
-  The sequential work is thus a fixed handful of samples whatever the path's length; that
-  fixed cost and numpy's per-call overhead in each batched evaluation make short spatial
-  paths (about 200 samples) cost 2.4-2.9 times as much per sample as 2000-sample ones.
+  The sequential work is thus a fixed handful of samples whatever the path's length (its
+  Newton steps one LU solve each where the system is square, :meth:`KinematicSystem.step`);
+  that fixed cost and numpy's per-call overhead in each batched evaluation (about 1 ms on
+  the Stewart platform) make short spatial paths (about 200 samples) cost 2.1-2.6 times as
+  much per sample as 2000-sample ones.
 """
 
 from __future__ import annotations

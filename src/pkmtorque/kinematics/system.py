@@ -63,6 +63,7 @@ class KinematicSystem:
         self.final_target: np.ndarray | None = None
         self._rows: np.ndarray | None = None
         self._mask: np.ndarray | None = None
+        self._others: np.ndarray | None = None  # the rows :meth:`step` leaves out
         if kind == "fk":
             sel = act_sel if act_sel is not None else np.arange(mech.n_actuated)
             self._fk_rows = np.zeros((len(sel), mech.nv))
@@ -145,12 +146,19 @@ class KinematicSystem:
         square system (no idle motions), one LU solve on those rows, as the batched route
         solves them: the same minimum-norm step as the truncated SVD wherever that system is
         regular, at a tenth of its cost (30 x 30: 7 against 120 us). Elsewhere (assembly, FK,
-        idle motions), and where the LU's pivots spread beyond the SVD's truncation
-        (1e-10) or a pivot vanishes, :func:`~.newton.min_norm_step`.
+        idle motions), where the rows left out (dependent at the seed: a planar mechanism's
+        out-of-plane rows, an over-constrained loop's) carry a residual above the tolerance,
+        and where the LU's pivots spread beyond the SVD's truncation (1e-10) or a pivot
+        vanishes, :func:`~.newton.min_norm_step` on every row.
         """
         m = self.mech
         rows = m.system_rows
         if self.kind == "ik" and rows.size == m.nv:
+            if rows.size < f.size:
+                if self._others is None:
+                    self._others = np.setdiff1d(np.arange(f.size), rows)
+                if not np.abs(f[self._others]).max() <= m.tol:
+                    return min_norm_step(a, f)
             lu, _, x, info = dgesv(a[rows], f[rows])
             if info == 0:
                 d = np.abs(lu.diagonal())
