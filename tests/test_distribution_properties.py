@@ -246,14 +246,38 @@ def test_single_r1_with_bounds_equals_the_batched_route(m, seed, weighted, paral
     assert d1.unique == db.unique[0]
 
 
-@SETTINGS
-@given(st.integers(2, 6), st.integers(1, 3), st.integers(0, 2**32 - 1), st.booleans())
-def test_single_infeasible_calls_equal_the_batched_route(m, r, seed, one_sided):
-    # a single call whose bounds admit no solution takes the lean least-violation LP
-    # (microseconds, not the batched route's milliseconds): the same verdict, violation,
-    # efforts and fields as the batched route, the violation the oracle's
+def _same_infeasible_answer(j, w, lo, hi, s=None):
+    """A single call and the batched route on one configuration whose bounds admit no
+    solution: the same verdict, violation (the oracle's), efforts and fields."""
     from pkmtorque.errors import InfeasibleError
 
+    d1 = distribute(j, w, lower=lo, upper=hi, weights=s)
+    db = distribute(j[None], w[None], lower=lo, upper=hi, weights=s)
+    assert d1.feasible == db.feasible[0]
+    if d1.feasible:
+        return False
+    v = lp_min_violation(j, w, lo, hi)
+    scale = max(np.abs(d1.tau).max(), np.abs(w).max())
+    assert abs(d1.violation - v) <= 1e-8 * max(scale, v)
+    # the same closed form (r = 1) or the same LP (r >= 2): rounding apart, the same answer
+    assert abs(d1.violation - db.violation[0]) <= 1e-12 * max(scale, v)
+    np.testing.assert_allclose(d1.tau, db.tau[0], rtol=0, atol=1e-9 * scale)
+    assert d1.residual == pytest.approx(db.residual[0], rel=1e-9, abs=1e-12 * scale)
+    assert np.all(d1.tau >= lo) and np.all(d1.tau <= hi) and d1.residual > 0
+    assert np.isnan(d1.lower_bound) and d1.unique is False and d1.bounds_enforced is True
+    assert d1.max_abs == pytest.approx(np.abs(d1.tau).max())
+    with pytest.raises(InfeasibleError, match="smallest achievable violation"):
+        distribute(j, w, lower=lo, upper=hi, weights=s, raise_infeasible=True)
+    return True
+
+
+@SETTINGS
+@given(
+    st.integers(2, 6), st.integers(1, 3), st.integers(0, 2**32 - 1), st.booleans(), st.booleans()
+)
+def test_single_infeasible_calls_equal_the_batched_route(m, r, seed, one_sided, weighted):
+    # a single call whose bounds admit no solution takes the batched route's least violation
+    # for that configuration alone (microseconds, not the whole route's milliseconds)
     rng = np.random.default_rng(seed)
     n = m + r
     j = rng.normal(size=(m, n))
@@ -264,24 +288,53 @@ def test_single_infeasible_calls_equal_the_batched_route(m, r, seed, one_sided):
     hi = np.full(n, rng.uniform(0.2, 0.9) * t0)
     if one_sided:
         hi[rng.random(n) < 0.4] = np.inf
-    d1 = distribute(j, w, lower=lo, upper=hi)
-    db = distribute(j[None], w[None], lower=lo, upper=hi)
-    assert d1.feasible == db.feasible[0]
-    if d1.feasible:
-        return
-    v = lp_min_violation(j, w, lo, hi)
-    assert abs(d1.violation - v) <= 1e-8 * max(1.0, v)
-    # (r = 1: both exact closed forms where m is 2 or 3; otherwise an LP on either route, or
-    # the LP against the batched r = 1 closed form: rounding of DAQP's 1e-11 tolerances)
-    assert abs(d1.violation - db.violation[0]) <= 1e-10 * max(1.0, v)
-    assert np.all(d1.tau >= lo) and np.all(d1.tau <= hi)
-    # the efforts: a least-violation point (clipped), as the batched route's
-    viol_of = np.maximum(np.maximum(lo - d1.tau, d1.tau - hi), 0).max()
-    assert viol_of == 0.0 and d1.residual > 0
-    assert np.isnan(d1.lower_bound) and d1.unique is False and d1.bounds_enforced is True
-    assert d1.max_abs == pytest.approx(np.abs(d1.tau).max())
-    with pytest.raises(InfeasibleError, match="smallest achievable violation"):
-        distribute(j, w, lower=lo, upper=hi, raise_infeasible=True)
+    _same_infeasible_answer(j, w, lo, hi, rng.uniform(0.5, 2.0, n) if weighted else None)
+
+
+def test_single_infeasible_regressions():
+    # review cases: r = 1, m = 4 with a segment of least-violation points (an LP vertex
+    # once stood for the batched route's minimum-norm point); a nearly feasible 4 x 5 whose
+    # violation an LP of its own scaling put 43 % too high
+    j = np.array(
+        [
+            [1.094280437804871, -0.8446410736533954, 1.0193834109819917, 0.3058150232945975,
+             1.4764811870351167],
+            [0.8403016829737332, -1.0913915575043316, -0.7037117982447385, -0.21111353947342154,
+             1.1077639915807491],
+            [-1.234757517174128, 2.028443064083306, 0.590041952014086, 0.1770125856042258,
+             2.520660110918757],
+            [-0.3739709697266912, 0.416012551983842, -1.323485475542392, -0.3970456426627176,
+             2.933994069475712],
+        ]
+    )  # fmt: skip
+    w = np.array([58.64347125127126, 57.153066066808755, -25.135957171981246, 25.264595167517367])
+    lo = np.array([-161.28607314992422, -50.13983155432993, -36.652089831137154,
+                   -142.93091616057586, -151.57052246209733])  # fmt: skip
+    hi = np.array([108.48645890712967, 54.857046255743214, 226.17642298698516,
+                   192.4987078353419, 133.53327531444194])  # fmt: skip
+    assert _same_infeasible_answer(j, w, lo, hi)
+    j = np.array(
+        [
+            [0.18410768851100467, -0.2476234435681636, 0.07322781327226037, 0.4651894856451023,
+             0.21820106480921012],
+            [0.13579745916728345, -0.1422068222034937, 0.020907987705770716, 0.2594528406732743,
+             0.116576164382187],
+            [-0.2012197009209445, 0.2946706610210238, -0.09927750521583256, -0.5557837768256463,
+             -0.2665143500589255],
+            [0.034144856332814694, -0.006639698738009625, -0.016934218605358684,
+             0.010232119934400596, -0.005081163311979126],
+        ]
+    )  # fmt: skip
+    w = np.array([-1.2164033056128634, -0.7280616702597115, 1.4218837789533125,
+                  -0.07664458355683579])  # fmt: skip
+    lo = np.array([-np.inf, -0.3035793865362802, 2.732447008908325, -3.538211162918551, -np.inf])
+    hi = np.array([0.19274100171293213, -0.3035793831345726, 2.732447012310032,
+                   -3.5382111595168437, 0.544386608188517])  # fmt: skip
+    for tol in (1e-9, 1e-12):
+        d = distribute(j, w, lower=lo, upper=hi, tol=tol)
+        assert not d.feasible
+        assert d.violation == pytest.approx(lp_min_violation(j, w, lo, hi), rel=1e-4)
+    assert _same_infeasible_answer(j, w, lo, hi)
 
 
 def test_parallel_columns_give_a_true_certificate():

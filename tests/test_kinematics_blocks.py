@@ -152,10 +152,12 @@ def test_det_signs_are_each_blocks_own_determinant_sign(name):
     np.testing.assert_array_equal(solver.det_signs(a), expected)
 
 
-@pytest.mark.parametrize("name", ["2rrr", "4rrr", "stewart8", "delta4", "dual_ur5"])
+@pytest.mark.parametrize(
+    "name", ["2rrr", "4rrr", "stewart8", "delta4", "dual_ur5", "tests/data/tilted_2rrr.yaml"]
+)
 def test_the_ik_newton_step_is_the_minimum_norm_step(name):
     # one LU solve on the independent rows where they are square, the truncated SVD
-    # elsewhere: the same step either way, and the SVD where the system is singular
+    # elsewhere: the same step either way, and the SVD's where the system is (nearly) singular
     import pinocchio as pin
 
     from pkmtorque.kinematics import KinematicSystem, min_norm_step
@@ -163,16 +165,25 @@ def test_the_ik_newton_step_is_the_minimum_norm_step(name):
     mech = pk.load(name)
     system = KinematicSystem(mech, "ik", target=mech.pose(mech.q0) + 0.01)
     rng = np.random.default_rng(2)
+    rows = mech.system_rows
     for _ in range(4):
         q = pin.integrate(mech.model, mech.q0, 0.05 * rng.normal(size=mech.nv))
         f, a = system(q)
         np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)
     f, a = system(mech.q0)
-    others = np.setdiff1d(np.arange(f.size), mech.system_rows)
+    others = np.setdiff1d(np.arange(f.size), rows)
     if others.size:  # a residual on a row the LU leaves out: every row's least squares
         g = f.copy()
-        g[others[0]] = 1e-3
+        g[others] = 1e-3
         np.testing.assert_allclose(system.step(a, g), min_norm_step(a, g), rtol=1e-9)
-    a = a.copy()
-    a[mech.system_rows[0]] = 0.0  # a singular system: the SVD's truncated step, finite
-    np.testing.assert_allclose(system.step(a, f), min_norm_step(a, f), rtol=1e-9, atol=1e-12)
+    if rows.size == mech.nv:
+        # the smallest singular value of the square rows set to 1e-13 and to 1e-9 of the
+        # largest: inside the SVD's truncation, and near it (the LU step would be 1e9-1e13
+        # times too long)
+        u, sv, vt = np.linalg.svd(a[rows])
+        for ratio in (1e-13, 1e-9):
+            a2 = a.copy()
+            a2[rows] = (u * np.r_[sv[:-1], ratio * sv[0]]) @ vt
+            np.testing.assert_allclose(
+                system.step(a2, f), min_norm_step(a2, f), rtol=1e-7, atol=1e-10
+            )

@@ -10,8 +10,9 @@ Per-call numpy overhead (~1 us per operation) dominates problems this small, so
 * everything else (r >= 2, or bounds) is the engine's LP (:mod:`._engine`) for one
   configuration with as few array operations as possible: one DAQP call, the working set
   polished by a LAPACK solve, the dual bound from the data; where DAQP finds the bounds
-  infeasible, the least-violation LP, lean as well (about 50 us instead of the batched
-  route's 0.5-2 ms).
+  infeasible, the batched route's least violation for that one configuration (r = 1: its
+  closed form on plain floats; r >= 2: its LP), without the rest of the batched route
+  (40-170 us instead of 0.5-2 ms).
 
 Every function returns ``None`` where the batched route must decide (rank deficiency or a
 screen that cannot rule it out, non-finite input, a certificate gap, an optimal set that may
@@ -25,7 +26,7 @@ import threading
 
 import numpy as np
 
-from ._batch import FEAS, SUPPORT, closes
+from ._batch import FEAS, SUPPORT, bound_scale, closes
 from ._linalg import FACE_RTOL, FACET_FLOOR, FLAT_B, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS, INFEASIBLE
 from .registry import Infeasible
@@ -509,9 +510,7 @@ def _single_lp(j, w, s, lo, hi, tol):
         bl[:n] = [q if q >= -BIG else -BIG for q in ql]
     x, _, flag, info = _solve(None, f, A, bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
-        if flag == INFEASIBLE and bounded and s is None:  # (its violation is unweighted)
-            return _least_violation(j, w, Aeq, rhs_eq, sig, bu[:n], bl[:n], ll, hl, tol)
-        return None
+        return _infeasible(j, w, lo, hi) if flag == INFEASIBLE and bounded else None
     lam = info["lam"]
     al = lam.tolist()
     r1 = ns + m
@@ -581,47 +580,83 @@ def _single_lp(j, w, s, lo, hi, tol):
     return tl, max(lb, 0.0), True
 
 
-def _least_violation(j, w, Aeq, rhs_eq, sig, qu, ql, ll, hl, tol):
-    """One configuration DAQP found infeasible: ``min v`` s.t. ``j tau = w``,
-    ``lower - v <= tau <= upper + v`` (:func:`._leastnorm.least_violation`'s LP, lean), on
-    the unit rows and the scale ``sig`` of the min-max LP (``qu``, ``ql``: its bounds).
+def _infeasible(j, w, lo, hi):
+    """One configuration whose min-max LP DAQP found infeasible: the batched route's least
+    violation for it. r = 1: the exact closed form (:func:`_r1_least_violation`) on the
+    null vector of one LAPACK SVD, as the batched ``_r1_infeasible``; r >= 2: the batched
+    least-violation LP (:func:`_least_violation`). Unweighted either way, as the violation
+    is.
 
-    Returns :class:`Infeasible` where the LP's point meets ``j tau = w`` to rounding and its
-    violation exceeds ``tol`` of its peak (so that the result is infeasible in the caller's
-    terms as well); else None (the batched route decides).
+    Returns :class:`Infeasible`, or None where j is rank-deficient or the least violation
+    finds the bounds feasible after all (the batched route decides).
     """
+    m, n = j.shape
+    if n == m + 1:
+        u, sv, vt, info = _gesdd(j)
+        svl = sv.tolist()
+        if info != 0 or not (svl[0] > 0.0 and svl[-1] >= SINGULAR_RTOL * svl[0]):
+            return None
+        a = vt[:m].T @ ((u.T @ w) / sv)
+        return _r1_least_violation(a.tolist(), vt[m].tolist(), lo.tolist(), hi.tolist())
+    return _least_violation(j, w, lo, hi)
+
+
+def _least_violation(j, w, lo, hi):
+    """:func:`._leastnorm.least_violation` for one configuration with few array operations:
+    its scaling (unit rows, the scale of :func:`._batch.t_scale`, or the bounds' where that
+    has none), its LP (``min v`` s.t. ``j tau = w``, ``lower - v <= tau <= upper + v``, on
+    this thread's arrays) and its checks; None where those send the batched route on (a
+    point that misses ``j tau = w``, a violation within rounding)."""
     m, n = j.shape
     key = (m, n, "violation")
     try:
         Af, bu, bl, sense, f = _WORK.lp[key]
     except (AttributeError, KeyError):  # this thread's first call at this shape
         Af, bu, bl, sense, f = _violation_work(key)
-    Af[:m, :n] = Aeq
+    rho = np.sqrt((j * j).sum(axis=1))
+    if not min(rho.tolist()) > 0.0:
+        rho[rho == 0] = 1.0  # (a zero row: as unit_rows)
+    A = np.divide(j, rho[:, None], out=Af[:m, :n])
+    b = w / rho
+    g = float(np.abs(b @ A).sum())
+    sig = float(b @ b) / g if g > 0 else 0.0
+    if not 0.0 < sig < math.inf:
+        sig = float(bound_scale(lo[None], hi[None], np.ones(n))[0])
     nv = n + 1
-    bu[nv : nv + m] = rhs_eq
-    bl[nv : nv + m] = rhs_eq
-    bu[nv + m : nv + m + n] = qu
-    bl[nv + m + n :] = ql
+    rhs = b / sig
+    bu[nv : nv + m] = rhs
+    bl[nv : nv + m] = rhs
+    ll, hl = lo.tolist(), hi.tolist()
+    # ratio(hi, sig, BIG), ratio(lo, sig, -BIG) on plain floats: x / sig clamped to +-BIG
+    # (a quotient beyond range is inf, clamped too), an infinite bound none
+    inf = math.inf
+    qu = [(h / sig if -BIG <= h / sig <= BIG else BIG if h > 0 else -BIG) for h in hl]
+    ql = [(a / sig if -BIG <= a / sig <= BIG else BIG if a > 0 else -BIG) for a in ll]
+    bu[nv + m : nv + m + n] = [q if -inf < h < inf else BIG for q, h in zip(qu, hl)]
+    bl[nv + m + n :] = [q if -inf < a < inf else -BIG for q, a in zip(ql, ll)]
     x, _, flag, _ = _solve(None, f, Af, bu, bl, sense, **DAQP_SETTINGS)
     if flag < 0:
         return None
-    tv = [v * sig for v in x.tolist()[:n]]
-    r = j @ np.array(tv)
+    tv = x[:n] * sig
+    r = j @ tv
     r -= w
-    resid = max(map(abs, r.tolist()))
-    scale = float((np.abs(j) @ np.abs(np.array(tv))).max()) + max(map(abs, w.tolist()))
-    viol = max(max(a - t, t - b) for t, a, b in zip(tv, ll, hl))
-    peak = max(map(abs, tv))
-    if not (resid <= FEAS * scale and viol > tol * peak and viol > FEAS * peak):
-        return None  # a point that misses j tau = w, or a violation within rounding
-    tau = [a if t < a else b if t > b else t for t, a, b in zip(tv, ll, hl)]
+    res = max(map(abs, r.tolist()))
+    scale = float((np.abs(j) @ np.abs(tv) + np.abs(w)).max())
+    if not res <= FEAS * scale:
+        return None  # near-dependent rows: the batched route's null-space coordinates
+    tl = tv.tolist()
+    viol = max(0.0, max(max(a - t, t - b_) for t, a, b_ in zip(tl, ll, hl)))
+    if not viol > FEAS * max(max(map(abs, tl)), 1e-300):
+        return None  # feasible to rounding: the min-max route decides
+    tau = [a if t < a else b_ if t > b_ else t for t, a, b_ in zip(tl, ll, hl)]
     return Infeasible(tau, viol)
 
 
 def _violation_work(key):
     """This thread's arrays of :func:`_least_violation`'s LP for one shape (as
-    :func:`_lp_work`): variables (tau, v), simple bounds ``v >= 0``, rows ``[A 0] = b``,
-    ``tau - v <= upper``, ``tau + v >= lower`` (the data parts refilled by every call)."""
+    :func:`_lp_work`, the layout of :func:`._leastnorm.least_violation`): variables (tau,
+    v), simple bounds ``v >= 0``, rows ``[A 0] = b``, ``tau - v <= upper``, ``tau + v >=
+    lower`` (the data parts refilled by every call)."""
     m, n, _ = key
     nv = n + 1
     Af = np.zeros((m + 2 * n, nv))

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.linalg.lapack import dgesv
+from scipy.linalg.lapack import dgecon, dgesv
 
 from ..actuation import square_rows
 from .newton import min_norm_step
@@ -145,10 +145,11 @@ class KinematicSystem:
         For IK on a mechanism whose independent rows (:attr:`Mechanism.system_rows`) make a
         square system (no idle motions), one LU solve on those rows, as the batched route
         solves them: the same minimum-norm step as the truncated SVD wherever that system is
-        regular, at a tenth of its cost (30 x 30: 7 against 120 us). Elsewhere (assembly, FK,
-        idle motions), where the rows left out (dependent at the seed: a planar mechanism's
-        out-of-plane rows, an over-constrained loop's) carry a residual above the tolerance,
-        and where the LU's pivots spread beyond the SVD's truncation (1e-10) or a pivot
+        regular, at a fifth to a tenth of its cost (30 x 30: 13-15 against 70-120 us).
+        Elsewhere (assembly, FK, idle motions), where the rows left out (dependent at the
+        seed: a planar mechanism's out-of-plane rows, an over-constrained loop's) carry a
+        residual above the tolerance, and where LAPACK's condition estimate puts the system
+        within two orders of the SVD's truncation (condition 1e8 against 1e10) or a pivot
         vanishes, :func:`~.newton.min_norm_step` on every row.
         """
         m = self.mech
@@ -159,10 +160,14 @@ class KinematicSystem:
                     self._others = np.setdiff1d(np.arange(f.size), rows)
                 if not np.abs(f[self._others]).max() <= m.tol:
                     return min_norm_step(a, f)
-            lu, _, x, info = dgesv(a[rows], f[rows])
-            if info == 0:
-                d = np.abs(lu.diagonal())
-                if d.min() > 1e-10 * d.max() and np.isfinite(x).all():
+            ar = a[rows]
+            lu, _, x, info = dgesv(ar, f[rows])
+            if info == 0 and np.isfinite(x).all():
+                # LAPACK's 1-norm condition estimate: kappa_2 <= n kappa_1, and the estimate
+                # is rarely off by more than a small factor; below kappa_2 = 1e8 (two orders
+                # inside the SVD's truncation at 1e-10) the LU step is the SVD's step
+                rcond, info = dgecon(lu, float(np.abs(ar).sum(axis=0).max()))
+                if info == 0 and rcond > 1e-8 * rows.size:
                     return -x
         return min_norm_step(a, f)
 
