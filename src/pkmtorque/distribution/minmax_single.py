@@ -12,7 +12,7 @@ Per-call numpy overhead (~1 us per operation) dominates problems this small, so
   polished by a LAPACK solve, the dual bound from the data; where DAQP finds the bounds
   infeasible, the batched route's least violation for that one configuration (r = 1: its
   closed form on plain floats; r >= 2: its LP), without the rest of the batched route
-  (40-170 us instead of 0.5-2 ms).
+  (40-150 us instead of 0.5-2 ms).
 
 Every function returns ``None`` where the batched route must decide (rank deficiency or a
 screen that cannot rule it out, non-finite input, a certificate gap, an optimal set that may
