@@ -418,3 +418,28 @@ def test_r1_closed_forms_on_degenerate_columns(j, w, s, lo, hi, bounded, batched
     ref = qp_min_norm(j, w, t, ss, L, H)
     assert ref is not None
     assert np.abs(d.tau - ref).max() <= 1e-6 * max(1.0, np.abs(ref).max()), (d.tau, ref)
+
+
+@SETTINGS
+@given(st.integers(2, 4), st.integers(1, 3), st.integers(0, 2**32 - 1), st.floats(2.0, 14.0))
+def test_bounds_forcing_efforts_far_beyond_the_wrench(m, r, seed, log_f):
+    # a bound that keeps an effort at 1e2-1e14 against a wrench of 1 (a preload): scaled by
+    # the wrench alone, the LP's numbers spanned both magnitudes and DAQP called 12 % of
+    # these feasible problems infeasible, on every route; now scaled by the larger of the two
+    rng = np.random.default_rng(seed)
+    n = m + r
+    j, w = rng.normal(size=(m, n)), rng.normal(size=m)
+    assume(np.linalg.cond(j) < 1e3)
+    f = 10.0**log_f
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    k = int(rng.integers(n))
+    hi[k] = -f
+    lo[(k + 1) % n] = f * rng.uniform(0.5, 2.0)
+    t = lp_minmax(j, w, lo, hi)
+    d1 = distribute(j, w, lower=lo, upper=hi)
+    db = distribute(j[None], w[None], lower=lo, upper=hi)
+    assert d1.feasible == db.feasible[0] == (t is not None)
+    if t is not None:
+        assert d1.objective == pytest.approx(t, rel=1e-7)
+        assert db.objective[0] == pytest.approx(t, rel=1e-7)
+        assert distribute(j, w, "minnorm", lower=lo, upper=hi).feasible

@@ -20,6 +20,7 @@ __all__ = [
     "unit_rows",
     "t_scale",
     "bound_scale",
+    "effort_scale",
     "forced_effort",
     "closes",
     "ratio",
@@ -111,6 +112,16 @@ def bound_scale(lo: np.ndarray, hi: np.ndarray, c: np.ndarray) -> np.ndarray:
     b = np.maximum(b, np.where(np.isfinite(hi), -hi, 0)) / c
     f, m = forced_effort(lo, hi, c), b.max(axis=1)
     return np.where(f > 0, f, np.where(m > 0, m, 1.0))
+
+
+def effort_scale(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, c) -> np.ndarray:
+    """The scale of a bounded problem's efforts / c (K,): the larger of two lower bounds of
+    its optimum, :func:`t_scale`'s from the unit-row equations ``A x = b`` and the effort the
+    bounds force (:func:`forced_effort`); the bounds' scale where w = 0. Bounds that force
+    efforts far beyond the wrench's (a preload of 1e9 against a load of 1) would otherwise
+    leave the LP's numbers spanning both magnitudes, where DAQP's absolute tolerances called
+    feasible problems infeasible."""
+    return np.maximum(t_scale(A, b, bound_scale(lo, hi, c)), forced_effort(lo, hi, c))
 
 
 def ratio(x: np.ndarray, d: np.ndarray, fill: float) -> np.ndarray:

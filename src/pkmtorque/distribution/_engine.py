@@ -52,13 +52,12 @@ from ._batch import (
     FEAS,
     SUPPORT,
     Solved,
-    bound_scale,
     chunks,
     closes,
     dual_bound_rows,
+    effort_scale,
     primal_ok,
     ratio,
-    t_scale,
     unit_rows,
 )
 from ._leastnorm import least_norm, least_norm_qp, least_violation
@@ -145,7 +144,7 @@ def _settle(out: Solved, j, w, s, lo, hi, tol) -> None:
 
 def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved:
     """One chunk of :func:`minmax`; ``sig`` a per-configuration scale of the optimum (default
-    the cheap lower bound of :func:`._batch.t_scale`). What DAQP does not settle here goes to
+    the cheap lower bound of :func:`._batch.effort_scale`). What DAQP does not settle here goes to
     the null-space formulation (:mod:`._reduced`), and what that does not settle to HiGHS."""
     K, m, n = j.shape
     nv = n + 1
@@ -153,7 +152,7 @@ def _minmax_chunk(j, w, s, lo, hi, tol, sig=None, highs: bool = False) -> Solved
     ns = n if bounded else 0  # simple bounds on x only where there are bounds (DAQP is faster)
     Aeq, weq, rho = unit_rows(j * s, w)
     if sig is None:
-        sig = t_scale(Aeq, weq, bound_scale(lo, hi, s))
+        sig = effort_scale(Aeq, weq, lo, hi, s)
     xs = s * sig[:, None]  # tau = x * xs
     r1, r2 = ns + m, ns + m + n
     nc = r2 + n

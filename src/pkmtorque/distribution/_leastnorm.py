@@ -18,11 +18,10 @@ from ._batch import (
     ACTIVE,
     FEAS,
     Solved,
-    bound_scale,
     chunks,
+    effort_scale,
     primal_ok,
     ratio,
-    t_scale,
     unit_rows,
 )
 from ._boxnorm import box_least_norm
@@ -77,7 +76,7 @@ def least_norm(j, w, c, lo, hi) -> Solved:
     for ch in chunks(K):
         jc, wc, lc, hc = j[ch], w[ch], lo[ch], hi[ch]
         A, b, _ = unit_rows(jc * c, wc)
-        sig = t_scale(A, b, bound_scale(lc, hc, c))
+        sig = effort_scale(A, b, lc, hc, c)
         zs = c * sig[:, None]
         Z, ok = least_norm_qp(A, b / sig[:, None], ratio(lc, zs, -BIG), ratio(hc, zs, BIG))
         tau = Z * zs
@@ -149,7 +148,7 @@ def least_violation(j, w, lo, hi) -> Solved:
     K, m, n = j.shape
     A, b, _ = unit_rows(j, w)
     lo, hi = np.broadcast_to(lo, (K, n)), np.broadcast_to(hi, (K, n))
-    sig = t_scale(A, b, bound_scale(lo, hi, np.ones(n)))
+    sig = effort_scale(A, b, lo, hi, np.ones(n))
     nv = n + 1
     Af = np.zeros((K, m + 2 * n, nv))
     Af[:, :m, :n] = A

@@ -122,7 +122,7 @@ def minmax_reduced(j, w, s, lo, hi, tol) -> Solved:
     out = Solved.empty(K, n)
     a, N, svd = _split(j, w)
     sig = np.abs(a / s).max(axis=1)  # t* <= this (c = 0), and >= it / sqrt(n)
-    sig = np.where(sig > 0, sig, forced_effort(lo, hi, s))  # w = 0: the bounds set the scale
+    sig = np.maximum(sig, forced_effort(lo, hi, s))  # (w = 0, or efforts the bounds force)
     sig = np.where((sig > 0) & np.isfinite(sig), sig, 1.0)
     A, bu, bl, nrm = _rows(a, N, s, lo, hi, sig)
     f = np.zeros(r + 1)

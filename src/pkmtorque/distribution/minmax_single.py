@@ -26,7 +26,7 @@ import threading
 
 import numpy as np
 
-from ._batch import FEAS, SUPPORT, bound_scale, closes
+from ._batch import FEAS, SUPPORT, bound_scale, closes, forced_effort
 from ._linalg import FACE_RTOL, FACET_FLOOR, FLAT_B, PLANAR_MIN_LB, SINGULAR_RTOL, UNIQUE_RTOL
 from ._solvers import BIG, DAQP_SETTINGS, INFEASIBLE
 from .registry import Infeasible
@@ -490,13 +490,21 @@ def _single_lp(j, w, s, lo, hi, tol):
     sig = max(map(abs, weq.tolist()))
     if not 0.0 < sig < math.inf:
         return None  # w = 0 or non-finite: the batched route
+    if bounded:  # or the efforts the bounds force, where larger (:func:`._batch.effort_scale`)
+        hl, ll = hi.tolist(), lo.tolist()
+        sl = [1.0] * n if s is None else s.tolist()
+        for a, h, si in zip(ll, hl, sl):
+            fe = (a if a > 0.0 else -h if h < 0.0 else 0.0) / si
+            if fe > sig:
+                sig = fe
+        if not sig < math.inf:
+            return None
     rhs_eq = weq / sig
     bu[ns : ns + m] = rhs_eq
     bl[ns : ns + m] = rhs_eq
     xs = sig if s is None else s * sig
     if bounded:  # min(hi / xs, BIG), max(lo / xs, -BIG) on Python floats (a bound beyond
         # 1e308 / xs is none: its quotient overflows to inf quietly, no error state needed)
-        hl, ll = hi.tolist(), lo.tolist()
         if s is None:
             qu = [h / sig for h in hl]
             ql = [a / sig for a in ll]
@@ -603,10 +611,10 @@ def _infeasible(j, w, lo, hi):
 
 def _least_violation(j, w, lo, hi):
     """:func:`._leastnorm.least_violation` for one configuration with few array operations:
-    its scaling (unit rows, the scale of :func:`._batch.t_scale`, or the bounds' where that
-    has none), its LP (``min v`` s.t. ``j tau = w``, ``lower - v <= tau <= upper + v``, on
-    this thread's arrays) and its checks; None where those send the batched route on (a
-    point that misses ``j tau = w``, a violation within rounding)."""
+    its scaling (unit rows, the scale of :func:`._batch.effort_scale`), its LP (``min v``
+    s.t. ``j tau = w``, ``lower - v <= tau <= upper + v``, on this thread's arrays) and its
+    checks; None where those send the batched route on (a point that misses ``j tau = w``,
+    a violation within rounding)."""
     m, n = j.shape
     key = (m, n, "violation")
     try:
@@ -622,6 +630,8 @@ def _least_violation(j, w, lo, hi):
     sig = float(b @ b) / g if g > 0 else 0.0
     if not 0.0 < sig < math.inf:
         sig = float(bound_scale(lo[None], hi[None], np.ones(n))[0])
+    else:  # the larger of the two lower bounds (:func:`._batch.effort_scale`)
+        sig = max(sig, float(forced_effort(lo[None], hi[None], np.ones(n))[0]))
     nv = n + 1
     rhs = b / sig
     bu[nv : nv + m] = rhs
