@@ -22,7 +22,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BIG", "DAQP_SETTINGS", "daqp_loop", "linprog_solve", "OPTIMAL", "INFEASIBLE"]
+__all__ = [
+    "BIG",
+    "DAQP_SETTINGS",
+    "daqp_loop",
+    "daqp_solve",
+    "lapack_gesv",
+    "lapack_gesdd",
+    "linprog_solve",
+    "OPTIMAL",
+    "INFEASIBLE",
+]
 
 BIG = 1e30  # "no bound" for both back-ends (|b| >= 1e30 is infinite to DAQP and HiGHS)
 OPTIMAL = 1
@@ -139,3 +149,32 @@ def linprog_solve(
     if res.status == 2:
         return None, True
     return (np.asarray(res.x, float) if res.status == 0 else None), False
+
+
+# One call each, for the single-configuration routes (:mod:`.minmax_single`,
+# :mod:`._single_violation`), where a microsecond counts: each binds its library function on
+# first use, so that importing the package pays for neither DAQP nor scipy.linalg; callers
+# reach them as ``_solvers.daqp_solve`` (a module attribute: the bound function after that).
+def daqp_solve(*args, **kwargs):  # noqa: F811 (it rebinds itself on first use)
+    """``daqp.solve``."""
+    global daqp_solve
+    daqp_solve = _daqp().solve
+    return daqp_solve(*args, **kwargs)
+
+
+def lapack_gesv(a, b):  # noqa: F811
+    """LAPACK ``dgesv`` (scipy's binding): ``(lu, piv, x, info)``."""
+    from scipy.linalg import lapack
+
+    global lapack_gesv
+    lapack_gesv = lapack.dgesv
+    return lapack_gesv(a, b)
+
+
+def lapack_gesdd(a):  # noqa: F811
+    """LAPACK ``dgesdd`` (scipy's binding): ``(u, s, vt, info)``."""
+    from scipy.linalg import lapack
+
+    global lapack_gesdd
+    lapack_gesdd = lapack.dgesdd
+    return lapack_gesdd(a)
