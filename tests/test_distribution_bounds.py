@@ -159,3 +159,33 @@ def test_cli_says_plainly_that_nonredundant_ignores_the_limits(capsys):
         mech.actuation_matrix(mech.q0), [-1.0, -1.0, 0.0], lower=-float(cap), upper=float(cap)
     )
     assert ("--method minmax holds" in err) == bool(held.feasible)
+
+
+def test_weighted_least_norm_from_a_stalled_qp_settles_its_multipliers():
+    # weights spread 2.9e5 and a box 3.6e-6 wide: DAQP's scaled QP gave up, and the point on
+    # the active set of its (empty) answer was feasible but 1.3 % above the optimum (tau_1
+    # held at its lower bound with a multiplier of the wrong sign); the exact active set now
+    # settles it from there (review case)
+    j = np.array(
+        [
+            [0.6158633147275088, -0.008683186453810183, -0.21936379827633015, 1.4977988038188623,
+             1.4862183254807748],
+            [-0.29497435236038766, -1.3745001914494015, -1.3076910541397906, 1.9123872201915153,
+             -0.4469564305839751],
+            [-0.33089523115763514, -1.735006438765245, 0.32893595576471074, -0.263974779283355,
+             1.5440977787699086],
+        ]
+    )  # fmt: skip
+    w = np.array([108.54829716215453, 39.49439897646268, 38.08937668092247])
+    lo = np.array([-1155.8095642260546, 1021.5774520725591, -6524.8550762162495, -np.inf,
+                   1405.4490838812585])  # fmt: skip
+    hi = np.array([np.inf, np.inf, 6524.8550762162495, np.inf, 1405.4490874484695])
+    s = np.array([0.4918052999184927, 0.0010603108261612061, 0.0011940180599031164,
+                  138.80034590292357, 304.17040155311616])  # fmt: skip
+    best = qp_box_norm(j, w, lo, hi, s)
+    for jj, ww in ((j, w), (j[None], w[None])):
+        d = distribute(jj, ww, "weighted", lower=lo, upper=hi, weights=s)
+        tau = np.reshape(d.tau, -1)
+        assert np.all(d.feasible)
+        assert ((tau / s) ** 2).sum() == pytest.approx(((best / s) ** 2).sum(), rel=1e-8)
+        np.testing.assert_allclose(tau, best, rtol=0, atol=1e-6 * np.abs(best).max())

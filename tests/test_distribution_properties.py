@@ -288,6 +288,9 @@ def test_single_infeasible_calls_equal_the_batched_route(m, r, seed, one_sided, 
     hi = np.full(n, rng.uniform(0.2, 0.9) * t0)
     if one_sided:
         hi[rng.random(n) < 0.4] = np.inf
+    if rng.random() < 0.3:  # a bound that forces an effort (the scale of the bounds' own)
+        k = int(rng.integers(n))
+        lo[k], hi[k] = sorted(rng.choice([-1, 1]) * t0 * 10.0 ** rng.uniform(0, 8, 2))
     _same_infeasible_answer(j, w, lo, hi, rng.uniform(0.5, 2.0, n) if weighted else None)
 
 
@@ -443,3 +446,5 @@ def test_bounds_forcing_efforts_far_beyond_the_wrench(m, r, seed, log_f):
         assert d1.objective == pytest.approx(t, rel=1e-7)
         assert db.objective[0] == pytest.approx(t, rel=1e-7)
         assert distribute(j, w, "minnorm", lower=lo, upper=hi).feasible
+    else:
+        _same_infeasible_answer(j, w, lo, hi)

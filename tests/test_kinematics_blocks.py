@@ -177,11 +177,11 @@ def test_the_ik_newton_step_is_the_minimum_norm_step(name):
         g[others] = 1e-3
         np.testing.assert_allclose(system.step(a, g), min_norm_step(a, g), rtol=1e-9)
     if rows.size == mech.nv:
-        # the smallest singular value of the square rows set to 1e-13 and to 1e-9 of the
-        # largest: inside the SVD's truncation, and near it (the LU step would be 1e9-1e13
-        # times too long)
+        # the smallest singular value of the square rows set to 1e-13 and to 3e-11 of the
+        # largest: inside the SVD's truncation (1e-10), where the LU's pivots can still look
+        # healthy (the LU step would be 1e10-1e13 times too long)
         u, sv, vt = np.linalg.svd(a[rows])
-        for ratio in (1e-13, 1e-9):
+        for ratio in (1e-13, 3e-11):
             a2 = a.copy()
             a2[rows] = (u * np.r_[sv[:-1], ratio * sv[0]]) @ vt
             np.testing.assert_allclose(

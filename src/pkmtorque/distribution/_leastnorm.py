@@ -83,15 +83,15 @@ def least_norm(j, w, c, lo, hi) -> Solved:
         good = ok & primal_ok(jc, wc, tau, lc, hc)
         # solved in scaled units but short of j tau = w in the caller's (weights spread by
         # orders of magnitude): the same active set solved again in the null-space split
+        # (a feasible point on that set is no answer by itself: the set may be wrong, as
+        # where DAQP stopped short; the exact active set, from there, settles the multipliers)
         for k in np.flatnonzero(~good & np.isfinite(tau).all(axis=1)):
+            one = (jc[k : k + 1], wc[k : k + 1])
             t = refine(jc[k], wc[k], c, lc[k], hc[k], tau[k])
-            if (
-                t is not None
-                and primal_ok(jc[k : k + 1], wc[k : k + 1], t[None], lc[k : k + 1], hc[k : k + 1])[
-                    0
-                ]
-            ):
-                tau[k], good[k] = t, True
+            if t is not None and primal_ok(*one, t[None], lc[k : k + 1], hc[k : k + 1])[0]:
+                t = box_least_norm(jc[k], wc[k], c, lc[k], hc[k], t)
+                if t is not None and primal_ok(*one, t[None], lc[k : k + 1], hc[k : k + 1])[0]:
+                    tau[k], good[k] = t, True
         part = Solved.empty(Z.shape[0], n)
         part.tau = np.clip(np.nan_to_num(tau), lc, hc)
         part.unique[:] = True

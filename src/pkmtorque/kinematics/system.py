@@ -64,6 +64,8 @@ class KinematicSystem:
         self._rows: np.ndarray | None = None
         self._mask: np.ndarray | None = None
         self._others: np.ndarray | None = None  # the rows :meth:`step` leaves out
+        self._signed: np.ndarray | None = None  # the matrix of the last signature, and it
+        self._signature: tuple[int, ...] = ()
         if kind == "fk":
             sel = act_sel if act_sel is not None else np.arange(mech.n_actuated)
             self._fk_rows = np.zeros((len(sel), mech.nv))
@@ -127,17 +129,21 @@ class KinematicSystem:
         singularity of its block, that is, changes mode. Empty where the system is not square
         (idle motions): no check then.
         """
+        if a is self.a and a is self._signed:  # the system's own matrix, taken already (a
+            return self._signature  # continuation's next step starts where the last ended)
         m = self.mech
         solver = m.system_solver if self.kind == "ik" else None
         if solver is not None and solver.square and m.system_rows.size == m.nv:
             if self._rows is None:
                 self._rows = m.system_rows
-            return tuple(int(x) for x in solver.det_signs(a[None, self._rows])[0])
-        if self._rows is None:
-            self._rows = square_rows(a)
-        if self._rows.size == 0:
-            return ()
-        return (int(np.sign(np.linalg.det(a[self._rows]))),)
+            out = tuple(int(x) for x in solver.det_signs(a[None, self._rows])[0])
+        else:
+            if self._rows is None:
+                self._rows = square_rows(a)
+            out = (int(np.sign(np.linalg.det(a[self._rows]))),) if self._rows.size else ()
+        if a is self.a:  # (each evaluation makes a new matrix; none is written in place)
+            self._signed, self._signature = a, out
+        return out
 
     def step(self, a: np.ndarray, f: np.ndarray) -> np.ndarray:
         """The Newton step ``-A^+ F`` at an evaluation (``a``, ``f``) of this system.
